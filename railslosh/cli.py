@@ -1,0 +1,181 @@
+"""Command line: ``railslosh run | show-defaults | modes``.
+
+Bad input exits with status 2 and one line naming the setting, the value and what is
+allowed; no output directory is created before the scenario has been validated.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+from .errors import NumericalError, ScenarioError
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line, exit 2
+        sys.stderr.write(f"railslosh: error: {message}\n")
+        raise SystemExit(2)
+
+
+def _progress(sim_stop: float, quiet: bool):
+    """A progress callback: rich bar with simulated time and ETA on a terminal, log lines otherwise."""
+    from .simulation import Callback
+
+    if quiet:
+        return None, None
+    if sys.stderr.isatty():
+        from rich.console import Console
+        from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+        prog = Progress(TextColumn("[bold]railslosh"), BarColumn(),
+                        TextColumn("t = {task.completed:.2f} / {task.total:.1f} s"),
+                        TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
+                        console=Console(stderr=True))
+        task = prog.add_task("run", total=sim_stop)
+        prog.start()
+
+        def act(sim):
+            prog.update(task, completed=sim.time)
+
+        return Callback(lambda s: True, act, "progress"), prog
+    start = time.perf_counter()
+    state = {"next": 0.0}
+
+    def log(sim):
+        if sim.time + 1e-12 >= state["next"]:
+            wall = time.perf_counter() - start
+            eta = wall / sim.time * (sim_stop - sim.time) if sim.time > 0 else float("nan")
+            print(f"railslosh: t = {sim.time:8.2f} / {sim_stop:g} s  wall {wall:7.1f} s  ETA {eta:7.1f} s",
+                  file=sys.stderr, flush=True)
+            state["next"] += sim_stop / 10.0
+
+    return Callback(lambda s: True, log, "progress"), None
+
+
+def _summary_table(summary: dict, out: Path | None) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    rows = [
+        ("slosh model", summary["slosh_model"], ""),
+        ("complete", summary["complete"], ""),
+        ("stopping distance", summary["stopping_distance_m"], "m"),
+        ("stopping time", summary["stopping_time_s"], "s"),
+        ("max deceleration", summary["max_deceleration_m_s2"], "m/s²"),
+        ("mean deceleration", summary["mean_deceleration_m_s2"], "m/s²"),
+        ("peak slosh force F_x", summary["max_abs_slosh_force_x_N"], "N"),
+        ("peak slosh moment M_y", summary["max_abs_slosh_moment_y_Nm"], "N m"),
+        ("peak car-body pitch", summary["max_abs_carbody_pitch_rad"], "rad"),
+        ("wall time", summary["wall_time_s"], "s"),
+    ]
+    tab = Table(title="railslosh summary")
+    for c in ("quantity", "value", "unit"):
+        tab.add_column(c)
+    for k, v, u in rows:
+        tab.add_row(k, f"{v:.6g}" if isinstance(v, float) else str(v), u)
+    con = Console()
+    con.print(tab)
+    if out is not None:
+        con.print(f"results in {out}/ (summary.json, timeseries.nc, timeseries.csv, scenario.toml, figures/)")
+
+
+def cmd_run(args) -> int:
+    from .io.results import write_run
+    from .scenario import load_scenario
+    from .simulation import simulate
+
+    sc = load_scenario(args.scenario, args.set)
+    out = Path(args.out) if args.out else Path("runs") / Path(args.scenario).stem
+    from .simulation import build
+
+    build(sc)  # validates geometry and model settings before anything is written
+    cb, prog = _progress(sc.run.end_time, args.quiet)
+    try:
+        res = simulate(sc, callbacks=[cb] if cb else None)
+    finally:
+        if prog is not None:
+            prog.stop()
+    write_run(res, out, figures=sc.output.figures)
+    if not args.quiet:
+        _summary_table(res.summary, out)
+    sim = res.simulation
+    if sim is not None and sim.error is not None:
+        print(f"railslosh: run stopped: {sim.error}", file=sys.stderr)
+        return 1
+    if sim is not None and sim.interrupted:
+        print(f"railslosh: interrupted at t = {sim.time:.3f} s; partial results in {out}/ "
+              "(summary.json: complete = false)", file=sys.stderr)
+        return 130
+    return 0
+
+
+def cmd_show_defaults(args) -> int:
+    from .scenario import Scenario, to_toml
+
+    sys.stdout.write(to_toml(Scenario()))
+    return 0
+
+
+def cmd_modes(args) -> int:
+    from .scenario import load_scenario
+
+    sc = load_scenario(args.scenario, args.set)
+    try:
+        from .slosh import modal
+    except ModuleNotFoundError:
+        print("railslosh: error: the modal analysis is not available in this installation", file=sys.stderr)
+        return 1
+    from .tank import build_tank
+
+    tank = build_tank(sc.tank)
+    res = modal.compute_modes(tank, sc.liquid.fill, sc.liquid.density, gravity=sc.run.gravity,
+                              n_modes=sc.slosh.modes)
+    if args.json:
+        print(json.dumps(res.to_json(), indent=2))
+    else:
+        print(modal.modes_table(res))
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = _Parser(prog="railslosh", description="Braking of a partially filled railway tank wagon.")
+    sub = ap.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    r = sub.add_parser("run", help="run a scenario and write its results")
+    r.add_argument("scenario", help="scenario TOML file")
+    r.add_argument("--out", help="output directory (default: runs/<scenario name>)")
+    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a setting, e.g. liquid.fill=0.3")
+    r.add_argument("--quiet", action="store_true", help="no progress or summary table")
+    r.set_defaults(func=cmd_run)
+    d = sub.add_parser("show-defaults", help="print the full default scenario as TOML")
+    d.set_defaults(func=cmd_show_defaults)
+    m = sub.add_parser("modes", help="linear sloshing modes of the tank")
+    m.add_argument("scenario", help="scenario TOML file")
+    m.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    m.add_argument("--json", action="store_true", help="print JSON")
+    m.set_defaults(func=cmd_modes)
+    from importlib import import_module
+
+    for mod in ("sweep", "report"):  # commands that live beside the CLI: add_parser(sub)
+        try:
+            import_module(f"railslosh.{mod}").add_parser(sub)
+        except ModuleNotFoundError as exc:
+            if exc.name != f"railslosh.{mod}":
+                raise
+    args = ap.parse_args(argv)
+    try:
+        return args.func(args)
+    except ScenarioError as exc:
+        print(f"railslosh: error: {exc}", file=sys.stderr)
+        return 2
+    except NumericalError as exc:
+        print(f"railslosh: numerical trouble: {exc}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

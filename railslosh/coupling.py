@@ -1,0 +1,92 @@
+"""Coupling of the wagon with a slosh model (preCICE-like: each side advances and exchanges).
+
+Frame transformations (written once here; conventions in ``docs/conventions.md``):
+
+- wagon -> tank: the tank frame is the car-body frame at O. With R = R_y(theta_c) R_x(phi_c),
+  gravity in the tank frame is g_b = R^T (0, 0, g); the acceleration of O is
+  a_O = (x'' - z_P theta_c'', z_P phi_c'', z_c'') (small-angle kinematics of the wagon model,
+  rotating about the pivot P at z_P below O), g_eff = g_b - R^T a_O;
+  omega = (phi_c', theta_c' cos phi_c, theta_c' sin phi_c), alpha its derivative (small angle:
+  (phi_c'', theta_c'', 0)).
+- tank -> wagon: the virtual work F . dr_O + M . dTheta of a tank-frame load gives the
+  generalised forces Q_x = F_x, Q_z = F_z, Q_theta = M_y - z_P F_x, Q_phi = M_x + z_P F_y.
+
+Schemes (``coupling.scheme``):
+
+- ``remainder`` (default): the frozen liquid is in the wagon's mass matrix and gravity; only
+  ``loads - rigid_loads(frozen, state)`` is exchanged (model-notes item 13).
+- ``naive``: the paper's Fig. 7, the wagon without the liquid and the *total* liquid load
+  exchanged; lagged by one exchange step this is the added-mass instability.
+
+With ``coupling.iterations`` > 1 each exchange step is repeated from a checkpoint until the
+exchanged generalised force changes by less than ``coupling.tolerance`` (relative), with
+Aitken's dynamic relaxation (Kuettler & Wall, Comput. Mech. 43, 2008).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .slosh.base import Loads, SloshModel, TankState
+from .wagon import layout as L
+
+
+def rotation(theta: float, phi: float) -> np.ndarray:
+    """Car-body orientation R = R_y(theta) R_x(phi) (body -> world)."""
+    ct, st, cp, sp = math.cos(theta), math.sin(theta), math.cos(phi), math.sin(phi)
+    Ry = np.array([[ct, 0.0, st], [0.0, 1.0, 0.0], [-st, 0.0, ct]])
+    Rx = np.array([[1.0, 0.0, 0.0], [0.0, cp, -sp], [0.0, sp, cp]])
+    return Ry @ Rx
+
+
+def tank_state_from_wagon(y: np.ndarray, ydot: np.ndarray, gravity: float, pivot_z: float) -> TankState:
+    """Tank-frame kinematics from the wagon state y = [q, q'] and its derivative."""
+    n = L.N_DOF
+    q, v, acc = y[:n], y[n:], ydot[n:]
+    th, ph = q[L.THC], q[L.PHC]
+    R = rotation(th, ph)
+    a_world = np.array([acc[L.X] - pivot_z * acc[L.THC], pivot_z * acc[L.PHC], acc[L.ZC]])
+    g_eff = R.T @ (np.array([0.0, 0.0, gravity]) - a_world)
+    omega = np.array([v[L.PHC], v[L.THC] * math.cos(ph), v[L.THC] * math.sin(ph)])
+    alpha = np.array([acc[L.PHC], acc[L.THC], 0.0])
+    return TankState(g_eff, omega, alpha)
+
+
+def generalized_from_tank_loads(force: np.ndarray, moment: np.ndarray, pivot_z: float) -> np.ndarray:
+    """Generalised wagon forces (N_DOF,) of a load on the tank (force, moment about O)."""
+    Q = np.zeros(L.N_DOF)
+    Q[L.X] = force[0]
+    Q[L.ZC] = force[2]
+    Q[L.THC] = moment[1] - pivot_z * force[0]
+    Q[L.PHC] = moment[0] + pivot_z * force[1]
+    return Q
+
+
+def exchanged_load(slosh: SloshModel, loads: Loads, state: TankState, scheme: str) -> Loads:
+    """What the wagon receives: the slosh remainder, or (naive) the total load."""
+    return loads if scheme == "naive" else slosh.remainder(loads, state)
+
+
+class Aitken:
+    """Aitken's dynamic under-relaxation of a fixed-point iteration x = G(x)."""
+
+    def __init__(self, omega0: float = 0.5) -> None:
+        self.omega0 = omega0
+        self.reset()
+
+    def reset(self) -> None:
+        self.omega = self.omega0
+        self.r_prev: np.ndarray | None = None
+
+    def update(self, x: np.ndarray, gx: np.ndarray) -> np.ndarray:
+        """Next iterate from the current x and G(x)."""
+        r = gx - x
+        if self.r_prev is not None:
+            dr = r - self.r_prev
+            denom = float(dr @ dr)
+            if denom > 0.0:
+                self.omega = -self.omega * float(self.r_prev @ dr) / denom
+        self.r_prev = r
+        return x + self.omega * r

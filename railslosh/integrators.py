@@ -1,0 +1,116 @@
+"""Steppable integrators with scipy's ``solve_ivp`` contract (``OdeSolver``: fun(t, y), step()).
+
+Schemes are data in ``SCHEMES``; the tests run over all of them.
+
+- ``radau``: scipy's Radau IIA (order 5, implicit, L-stable): the default, the wagon is stiff
+  (creep time constants ~1e-4 s, falling towards 1e-6 s at standstill; ~300 Hz wheelset modes).
+(scipy's BDF is not offered: its higher orders are not A-stable, and on the lightly damped
+~300 Hz wheelset modes it took ~400,000 steps for the 80 s run that Radau does in ~500.)
+- ``rk4``: the paper's classical fourth-order Runge-Kutta, with automatic sub-stepping: the
+  step is 90 % of RK4's stability limit (2.78 / spectral radius of the Jacobian, re-estimated
+  every ``jac_interval`` steps), capped by ``max_step``. Explicit, so at standstill it needs
+  ~1e6 steps per second: use it for checks, not for production runs.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import DenseOutput, OdeSolver, Radau
+
+
+class _HermiteDense(DenseOutput):
+    """Cubic Hermite interpolant between two states with their derivatives."""
+
+    def __init__(self, t0, t1, y0, y1, f0, f1):
+        super().__init__(t0, t1)
+        self.y0, self.y1, self.f0, self.f1 = y0, y1, f0, f1
+
+    def _call_impl(self, t):
+        h = self.t - self.t_old
+        s = (np.asarray(t) - self.t_old) / h
+        h00 = 2 * s**3 - 3 * s**2 + 1
+        h10 = s**3 - 2 * s**2 + s
+        h01 = -2 * s**3 + 3 * s**2
+        h11 = s**3 - s**2
+        if np.ndim(s) == 0:
+            return h00 * self.y0 + h10 * h * self.f0 + h01 * self.y1 + h11 * h * self.f1
+        return (np.outer(self.y0, h00) + np.outer(self.f0, h10 * h)
+                + np.outer(self.y1, h01) + np.outer(self.f1, h11 * h))
+
+
+class RK4(OdeSolver):
+    """Classical RK4 with its step set from the Jacobian's spectral radius (see module doc)."""
+
+    def __init__(self, fun, t0, y0, t_bound, jac=None, max_step=np.inf, jac_interval=200,
+                 safety=0.9, vectorized=False, **_):
+        super().__init__(fun, t0, y0, t_bound, vectorized)
+        self.jac_fun = jac
+        self.max_step = max_step
+        self.jac_interval = jac_interval
+        self.safety = safety
+        self.f = self.fun(self.t, self.y)
+        self._count = 0
+        self.h = self._stable_step()
+        self.h_prev = None
+
+    def _stable_step(self) -> float:
+        if self.jac_fun is None:
+            return min(self.max_step, 1e-4)
+        rho = np.max(np.abs(np.linalg.eigvals(np.asarray(self.jac_fun(self.t, self.y)))))
+        return min(self.max_step, self.safety * 2.78 / max(rho, 1e-12))
+
+    def _step_impl(self):
+        if self._count and self._count % self.jac_interval == 0:
+            self.h = self._stable_step()
+        self._count += 1
+        t, y, f = self.t, self.y, self.f
+        h = min(self.h, self.t_bound - t) if self.direction > 0 else self.h
+        k1 = f
+        k2 = self.fun(t + h / 2, y + h / 2 * k1)
+        k3 = self.fun(t + h / 2, y + h / 2 * k2)
+        k4 = self.fun(t + h, y + h * k3)
+        y_new = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        if not np.all(np.isfinite(y_new)):
+            return False, "RK4 produced a non-finite state"
+        self._old = (t, y, f)
+        self.t = t + h
+        self.y = y_new
+        self.f = self.fun(self.t, self.y)
+        self.h_prev = h
+        return True, None
+
+    def _dense_output_impl(self):
+        t0, y0, f0 = self._old
+        return _HermiteDense(t0, self.t, y0, self.y, f0, self.f)
+
+
+@dataclass(frozen=True)
+class Scheme:
+    """A registered integrator: name, solver class, whether it is implicit."""
+
+    name: str
+    solver: type[OdeSolver]
+    implicit: bool
+    description: str
+
+
+SCHEMES: dict[str, Scheme] = {
+    "radau": Scheme("radau", Radau, True, "Radau IIA order 5 (scipy), adaptive, implicit"),
+    "rk4": Scheme("rk4", RK4, False, "classical Runge-Kutta 4, step from the stability limit"),
+}
+
+
+def make_solver(name: str, fun: Callable, t0: float, y0: np.ndarray, t_bound: float,
+                jac: Callable | None, rtol: float, atol: float, first_step: float | None = None,
+                max_step: float = np.inf) -> OdeSolver:
+    """Build the registered solver ``name`` over [t0, t_bound]."""
+    s = SCHEMES[name]
+    if s.implicit:
+        kw = {"rtol": rtol, "atol": atol, "jac": jac, "max_step": max_step}
+        if first_step is not None:
+            kw["first_step"] = min(first_step, t_bound - t0)
+        return s.solver(fun, t0, y0, t_bound, **kw)
+    return s.solver(fun, t0, y0, t_bound, jac=jac, max_step=max_step)

@@ -1,0 +1,185 @@
+"""The coupled model: wagon + slosh model, owning the state and advancing by ``dt``.
+
+It knows nothing of stop times, output or progress (``simulation.py`` owns those).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+
+from . import coupling as cpl
+from .errors import NumericalError
+from .integrators import make_solver
+from .slosh.base import Loads, SloshModel, TankMotion, TankState, rigid_loads
+from .wagon import layout as L
+from .wagon.model import Cargo, WagonModel
+
+N = L.N_DOF
+
+
+@dataclass
+class Sample:
+    """Everything recorded at one output time."""
+
+    t: float
+    y: np.ndarray
+    ydot: np.ndarray
+    loads: Loads
+    wheel_loads: np.ndarray
+    creep_force: np.ndarray
+    brake_torque: np.ndarray
+
+
+class CoupledModel:
+    """Wagon and liquid; ``advance(dt)`` moves both by one exchange step."""
+
+    def __init__(self, scenario, slosh: SloshModel) -> None:
+        self.sc = scenario
+        self.slosh = slosh
+        self.scheme = scenario.coupling.scheme
+        self.exchanging = slosh.exchanges or self.scheme == "naive"
+        fr = slosh.frozen
+        in_wagon = self.scheme == "remainder" or not self.exchanging
+        cargo = Cargo(fr.mass, fr.centroid, fr.inertia) if in_wagon else None
+        g = scenario.run.gravity
+        self.g = g
+        self.pivot_z = scenario.wagon.pivot_z
+        # creep coefficient from the static wheel load of the *loaded* wagon in every scheme
+        self.wagon = WagonModel(scenario.wagon, scenario.contact, scenario.brake, g,
+                                Cargo(fr.mass, fr.centroid, fr.inertia))
+        if not in_wagon:
+            self.wagon = WagonModel(scenario.wagon, scenario.contact, scenario.brake, g, cargo,
+                                    creep_coefficient=self.wagon.f_creep)
+        rest = TankState.at_rest(g)
+        self.loads = slosh.initialize(rest, 0.0)
+        self.ext = self._generalized(cpl.exchanged_load(slosh, self.loads, rest, self.scheme))
+        self.wagon.ext = self.ext.copy()
+        self.q_eq = self.wagon.equilibrium()
+        v0 = scenario.run.initial_speed
+        y = np.zeros(2 * N)
+        y[:N] = self.q_eq
+        y[N + L.X] = v0
+        y[N + L.BETA_W] = v0 / scenario.wagon.r_w
+        self.t = 0.0
+        self.y = y
+        self.stop_time: float | None = None
+        self.stop_x: float | None = None
+        self._solver = None
+        self._h: float | None = None
+        self.wagon_steps = 0
+        if v0 <= scenario.run.stop_speed:
+            self.stop_time, self.stop_x = 0.0, 0.0
+
+    # ------------------------------------------------------------------ helpers
+    def _generalized(self, loads: Loads) -> np.ndarray:
+        return cpl.generalized_from_tank_loads(loads.force, loads.moment, self.pivot_z)
+
+    def tank_state(self, y: np.ndarray, ydot: np.ndarray) -> TankState:
+        return cpl.tank_state_from_wagon(y, ydot, self.g, self.pivot_z)
+
+    def _new_solver(self, t_bound: float):
+        r = self.sc.run
+        return make_solver(r.integrator, self.wagon.rhs, self.t, self.y, t_bound, self.wagon.jac,
+                           r.rtol, r.atol, first_step=self._h)
+
+    def _watch_stop(self, solver) -> None:
+        """Record the first time the speed falls below run.stop_speed (dense output root)."""
+        if self.stop_time is not None:
+            return
+        vs = self.sc.run.stop_speed
+        if solver.y[N + L.X] >= vs:
+            return
+        dense = solver.dense_output()
+        t0 = solver.t_old
+        f = lambda s: dense(s)[N + L.X] - vs  # noqa: E731
+        ts = brentq(f, t0, solver.t) if f(t0) > 0 else t0
+        self.stop_time = ts
+        self.stop_x = float(dense(ts)[L.X])
+
+    def _integrate_to(self, solver, t_target: float) -> np.ndarray:
+        """Step ``solver`` until it passes t_target; return the state at t_target."""
+        while solver.t < t_target - 1e-12 * max(1.0, t_target):
+            msg = solver.step()
+            self.wagon_steps += 1
+            if solver.status == "failed" or not np.all(np.isfinite(solver.y)):
+                raise NumericalError(
+                    f"wagon integrator ({self.sc.run.integrator}) failed: {msg or 'non-finite state'}",
+                    solver.t, "check the wagon parameters, or lower run.rtol / run.exchange_step")
+            self._watch_stop(solver)
+            if solver.step_size is not None and solver.step_size > 0:
+                self._h = solver.step_size
+        if abs(solver.t - t_target) <= 1e-12 * max(1.0, t_target):
+            return solver.y.copy()
+        return solver.dense_output()(t_target)
+
+    # ------------------------------------------------------------------ stepping
+    def advance(self, dt: float) -> None:
+        """Advance wagon and liquid from t to t + dt."""
+        t1 = self.t + dt
+        if not self.exchanging:
+            if self._solver is None:
+                self._solver = self._new_solver(self.sc.run.end_time + 10 * dt)
+            self.y = self._integrate_to(self._solver, t1)
+            self.t = t1
+            return
+        start = self.tank_state(self.y, self.wagon.rhs(self.t, self.y))
+        saved = (self.y.copy(), self.slosh.checkpoint(), self.stop_time, self.stop_x, self._h)
+        c = self.sc.coupling
+        aitken = cpl.Aitken()
+        ext = self.ext
+        scale = self.wagon.total_mass * self.g
+        for it in range(c.iterations):
+            if it:
+                self.y, chk, self.stop_time, self.stop_x, self._h = copy.deepcopy(saved)
+                self.slosh.restore(chk)
+            self.wagon.ext = ext
+            solver = self._new_solver(t1)
+            y1 = self._integrate_to(solver, t1)
+            ydot1 = self.wagon.rhs(t1, y1)
+            end = self.tank_state(y1, ydot1)
+            loads = self.slosh.advance(TankMotion(self.t, dt, start, end))
+            new_ext = self._generalized(cpl.exchanged_load(self.slosh, loads, end, self.scheme))
+            if not np.all(np.isfinite(new_ext)):
+                raise NumericalError("the liquid load is not finite", t1,
+                                     "see the slosh model's message; lower run.exchange_step")
+            change = float(np.max(np.abs(new_ext - ext))) / scale
+            if c.iterations == 1 or change < c.tolerance:
+                ext = new_ext
+                break
+            ext = aitken.update(ext, new_ext)
+        self.y, self.t, self.loads, self.ext = y1, t1, loads, ext
+        self.wagon.ext = ext
+        if math.isnan(self.y[N + L.X]):
+            raise NumericalError("wagon state became NaN", t1, "lower run.exchange_step")
+
+    # ------------------------------------------------------------------ state out
+    def sample(self) -> Sample:
+        """Outputs at the current time."""
+        w, y, t = self.wagon, self.y, self.t
+        ydot = w.rhs(t, y)
+        q, v = y[:N], y[N:]
+        if self.exchanging:
+            loads = self.loads
+        else:
+            loads = rigid_loads(self.slosh.frozen, self.tank_state(y, ydot))
+        P = w.wheel_loads(q)
+        F, _, _, _ = w.creep(v, P)
+        Tb, _ = w.brake_torque(t, v)
+        return Sample(t, y.copy(), ydot, loads, P, F.sum(axis=1), Tb)
+
+    def checkpoint(self) -> dict:
+        return {"t": self.t, "y": self.y.copy(), "ext": self.ext.copy(), "loads": copy.deepcopy(self.loads),
+                "slosh": self.slosh.checkpoint(), "stop": (self.stop_time, self.stop_x), "h": self._h}
+
+    def restore(self, c: dict) -> None:
+        self.t, self.y, self.ext, self.loads = c["t"], c["y"].copy(), c["ext"].copy(), c["loads"]
+        self.slosh.restore(c["slosh"])
+        self.stop_time, self.stop_x = c["stop"]
+        self._h = c["h"]
+        self.wagon.ext = self.ext.copy()
+        self._solver = None

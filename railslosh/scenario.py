@@ -1,0 +1,301 @@
+"""Scenario schema: one set of pydantic models for scenario files, ``--set`` overrides and docs.
+
+Defaults are the paper's Table 1 with the corrections of the model notes (each field's
+description says which). Every description gives the SI unit and the allowed range.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from .errors import ScenarioError
+
+_CFG = ConfigDict(extra="forbid", validate_assignment=True)
+
+
+class WagonConfig(BaseModel):
+    """Wagon multibody parameters (paper Table 1, corrected as stated per field)."""
+
+    model_config = _CFG
+    M_c: float = Field(8508.0, gt=0, description="Car-body (empty tank) mass, kg; > 0. Table 1.")
+    M_b: float = Field(1700.0, gt=0, description="Mass of one bogie frame, kg; > 0. Table 1.")
+    M_w: float = Field(1120.0, gt=0, description="Mass of one wheelset, kg; > 0. Table 1.")
+    J_cx: float = Field(13739.0, gt=0, description="Car-body roll inertia about its centre of mass, kg m^2; > 0. Table 1.")
+    J_cy: float = Field(129315.0, gt=0, description="Car-body pitch inertia about its centre of mass, kg m^2; > 0. Table 1.")
+    J_bx: float = Field(1600.0, gt=0, description="Bogie roll inertia, kg m^2; > 0. Table 1.")
+    J_by: float = Field(760.0, gt=0, description="Bogie pitch inertia, kg m^2; > 0. Table 1 (the paper's eq. 5 writes J_bx; it is J_by, model-notes item 3).")
+    J_wx: float = Field(420.1, gt=0, description="Wheelset roll inertia, kg m^2; > 0. Table 1.")
+    J_wy: float = Field(70.1, gt=0, description="Wheelset spin inertia about its axle, kg m^2; > 0. Table 1.")
+    k_p: float = Field(7.88e8, gt=0, description="Primary vertical stiffness per spring (2 per wheelset), N/m; > 0. Table 1's value, which equals the linearised Hertz stiffness and is likely mislabelled (model-notes item 9); a real primary spring is about 1e6 N/m.")
+    k_s: float = Field(5.32e6, gt=0, description="Secondary vertical stiffness per spring (2 per bogie), N/m; > 0. Table 1.")
+    c_p: float = Field(3.5e3, ge=0, description="Primary vertical damping per damper, N s/m; >= 0. Table 1.")
+    c_s: float = Field(7.0e4, ge=0, description="Secondary vertical damping per damper, N s/m; >= 0. Table 1.")
+    l_b: float = Field(1.25, gt=0, description="Half wheelbase of a bogie, m; > 0. Table 1 swaps l_b and l_c; corrected (model-notes item 2).")
+    l_c: float = Field(5.8, gt=0, description="Half distance between bogie centres, m; > 0. Table 1 swaps l_b and l_c; corrected (model-notes item 2).")
+    l_p: float = Field(0.8, gt=0, description="Half lateral distance between primary springs and between the wheel-rail contacts, m; > 0. Table 1.")
+    l_s: float = Field(0.8, gt=0, description="Half lateral distance between secondary springs, m; > 0. Table 1.")
+    r_w: float = Field(0.475, gt=0, description="Wheel rolling radius, m; > 0. Table 1.")
+    C_H: float = Field(87e9, gt=0, description="Hertz contact coefficient, P = C_H delta^1.5, N/m^1.5; > 0. Table 1.")
+    carbody_cg_z: float = Field(0.0, ge=-5, le=5, description="Car-body centre of mass below the tank axis, m (z down); -5 .. 5. Not in the paper; 0 puts it on the tank axis.")
+    pivot_z: float = Field(0.0, ge=-5, le=5, description="Point where the car body is tied longitudinally to the bogies (centre pivot), below the tank axis, m (z down); -5 .. 5. 0 (the paper) puts it on the axis; a realistic value (about 1.5 m) adds the braking pitch of the car body (model-notes item 8).")
+
+    @model_validator(mode="after")
+    def _geometry(self) -> WagonConfig:
+        if self.l_b >= self.l_c:
+            raise ValueError(f"wagon.l_b = {self.l_b} must be smaller than wagon.l_c = {self.l_c} (bogies would overlap)")
+        return self
+
+
+class ContactConfig(BaseModel):
+    """Wheel-rail contact: Hertz normal (C_H in [wagon]) and Kalker creep."""
+
+    model_config = _CFG
+    creep_law: Literal["linear", "shen_hedrick_elkins"] = Field("linear", description="Longitudinal creep law: 'linear' (Kalker, the paper's eq. 16) or 'shen_hedrick_elkins' (Kalker's slope, saturating at the adhesion limit mu N).")
+    creep_coefficient: float | None = Field(None, gt=0, description="Kalker longitudinal creep coefficient f = G a b C11 per wheel, N; > 0. Empty: computed from the Hertz ellipse at the static wheel load and Kalker's C11 table (model-notes item 6).")
+    young_modulus: float = Field(2.1e11, gt=0, description="Young's modulus of wheel and rail steel, Pa; > 0.")
+    poisson_ratio: float = Field(0.3, ge=0, le=0.5, description="Poisson's ratio of wheel and rail steel, dimensionless; 0 .. 0.5.")
+    rail_head_radius: float = Field(0.3, gt=0, description="Transverse radius of the rail head, m; > 0 (UIC 60: 0.3).")
+    wheel_transverse_radius: float | None = Field(None, description="Transverse radius of the wheel tread, m (negative: concave); empty: a conical tread (infinite radius).")
+    friction_coefficient: float = Field(0.3, gt=0, le=1.5, description="Wheel-rail adhesion coefficient mu used by the saturating creep law, dimensionless; 0 < mu <= 1.5.")
+    creep_regularization_speed: float = Field(0.01, gt=0, le=1, description="Speed below which the creepage (v - r w)/|v| is regularised as (v - r w)/sqrt(v^2 + v0^2), m/s; 0 < v0 <= 1 (model-notes item 7).")
+
+
+class BrakeConfig(BaseModel):
+    """Brake: friction torque T(t) = torque_max (1 - exp(-t / ramp_time)), paper eq. 11."""
+
+    model_config = _CFG
+    torque_max: float = Field(2000.0, ge=0, description="Final brake torque, N m; >= 0. Table 1: 2000.")
+    torque_per: Literal["wheel", "wheelset"] = Field("wheel", description="Whether torque_max acts on each of the 8 wheels ('wheel': the literal eq. 8, 2 T_b per wheelset) or on each wheelset ('wheelset'); model-notes item 15.")
+    ramp_time: float = Field(1.0, gt=0, description="Time constant of the brake build-up, s; > 0 (the paper's eq. 11 uses 1 s).")
+    application_time: float = Field(0.0, ge=0, description="Time at which the brake is applied, s; >= 0.")
+    hold_speed: float = Field(1e-3, gt=0, le=1, description="Wheel angular speed below which the friction torque is regularised (T tanh(w / w0)), rad/s; 0 < w0 <= 1. Sets how firmly the brake holds the stopped wagon (creep below about r w0).")
+
+
+class BaffleConfig(BaseModel):
+    """A transverse plate across the tank at position x with an opening."""
+
+    model_config = _CFG
+    x: float = Field(..., description="Longitudinal position of the baffle in the tank frame, m; inside the tank (|x| < length/2).")
+    opening: Literal["none", "circle", "segment"] = Field("circle", description="Shape of the opening: 'none' (full baffle), 'circle' (centred at the axis) or 'segment' (a circular segment at the bottom, for draining).")
+    size: float = Field(0.0, ge=0, description="Radius of a circular opening, or height of a segment opening above the shell bottom, m; >= 0 and smaller than the shell.")
+    thickness: float = Field(0.0, ge=0, description="Plate thickness, m; >= 0 (0: a thin plate).")
+
+
+class TankConfig(BaseModel):
+    """Tank shape in the tank frame (origin at the shell's centre, x forward, z down)."""
+
+    model_config = _CFG
+    shape: Literal["cylinder", "box"] = Field("cylinder", description="'cylinder': horizontal circular cylinder (heads per 'heads'); 'box': rectangular tank (validation).")
+    length: float = Field(12.5, gt=0, le=50, description="Length of the cylindrical shell (or the box) along x, m; 0 < length <= 50. Paper: 12.5.")
+    radius: float = Field(1.285, gt=0, le=5, description="Shell radius, m; 0 < radius <= 5. Implied by Table 2's fluid masses (model-notes item 11).")
+    width: float = Field(2.57, gt=0, le=10, description="Box width along y, m (shape = 'box' only); 0 < width <= 10.")
+    height: float = Field(2.57, gt=0, le=10, description="Box height along z, m (shape = 'box' only); 0 < height <= 10.")
+    heads: Literal["flat", "torispherical", "ellipsoidal"] = Field("flat", description="End closures of the cylinder: 'flat', 'torispherical' or 'ellipsoidal' (2:1 by default, see head_depth).")
+    head_depth: float | None = Field(None, gt=0, description="Depth of each dished head beyond the shell, m; must be smaller than the radius. Empty: radius/2 (2:1 ellipsoidal) or the standard torispherical depth.")
+    crown_radius: float | None = Field(None, gt=0, description="Torispherical crown radius, m; empty: the shell diameter.")
+    knuckle_radius: float | None = Field(None, gt=0, description="Torispherical knuckle radius, m; empty: 10 % of the shell diameter.")
+    baffles: list[BaffleConfig] = Field(default_factory=list, description="Transverse baffles.")
+
+
+class LiquidConfig(BaseModel):
+    """The liquid cargo."""
+
+    model_config = _CFG
+    fill: float = Field(0.5, gt=0, lt=1, description="Liquid volume as a fraction of the tank volume, dimensionless; 0 < fill < 1.")
+    density: float = Field(1000.0, gt=0, le=20000, description="Liquid density, kg/m^3; 0 < density <= 20000.")
+    viscosity: float = Field(1.0e-3, gt=0, le=100, description="Dynamic viscosity of the liquid, Pa s; 0 < viscosity <= 100 (water 1e-3; the paper's oil case about 5e-2).")
+
+
+class SloshConfig(BaseModel):
+    """Choice and settings of the liquid model."""
+
+    model_config = _CFG
+    model: Literal["none", "rigid", "quasi_static", "mechanical", "cfd"] = Field("rigid", description="Liquid model: 'none' (empty tank), 'rigid' (frozen liquid), 'quasi_static', 'mechanical' (spring-mass analogue of the linear modes), 'cfd' (3-D Navier-Stokes + VOF).")
+    modes: int = Field(3, ge=1, le=20, description="Number of sloshing modes per direction in the mechanical analogue; 1 .. 20.")
+    cells: int = Field(132352, ge=1000, le=20_000_000, description="CFD: target number of cells over the tank's bounding box; 1000 .. 2e7 (the paper: 81900 / 132352 / 211276).")
+    cell_size: float | None = Field(None, gt=0, description="CFD: cube cell edge, m; overrides 'cells' when given.")
+    cfl: float = Field(0.4, gt=0, le=1, description="CFD: target CFL number of the adaptive time step, dimensionless; 0 < cfl <= 1.")
+
+
+class CouplingConfig(BaseModel):
+    """How wagon and slosh model exchange loads."""
+
+    model_config = _CFG
+    scheme: Literal["remainder", "naive"] = Field("remainder", description="'remainder': the frozen liquid is in the wagon's equations and only the slosh remainder is exchanged (stable; model-notes item 13); 'naive': the paper's Fig. 7, the total liquid load lagged one exchange step (unstable for heavy liquid, kept for demonstration).")
+    iterations: int = Field(1, ge=1, le=50, description="Coupling iterations per exchange step (1: explicit); 1 .. 50.")
+    tolerance: float = Field(1e-6, gt=0, description="Relative convergence tolerance of the coupling iterations on the exchanged force, dimensionless; > 0.")
+
+
+class RunConfig(BaseModel):
+    """Run control."""
+
+    model_config = _CFG
+    mode: Literal["coupled", "prescribed"] = Field("coupled", description="'coupled': wagon and liquid together; 'prescribed': the liquid alone under a given tank motion ([motion]).")
+    initial_speed: float = Field(5.0, ge=0, le=100, description="Initial forward speed, m/s; 0 .. 100 (the paper: 5).")
+    end_time: float = Field(80.0, gt=0, le=36000, description="Simulated time, s; 0 < end_time <= 36000 (the paper: 80).")
+    exchange_step: float = Field(0.01, gt=0, le=1, description="Coupling (and output) interval, s; 0 < exchange_step <= 1 (the paper: 0.01).")
+    integrator: Literal["radau", "rk4"] = Field("radau", description="Wagon integrator: 'radau' (Radau IIA, implicit, default: the model is stiff) or 'rk4' (the paper's classical Runge-Kutta, automatically sub-stepped to its stability limit; slow at standstill, where the creep time constant falls to ~1e-6 s).")
+    rtol: float = Field(1e-6, gt=0, lt=1, description="Relative tolerance of the adaptive wagon integrators, dimensionless; 0 < rtol < 1.")
+    atol: float = Field(1e-9, gt=0, lt=1, description="Absolute tolerance of the adaptive wagon integrators (in state units: m, rad, m/s, rad/s); 0 < atol < 1.")
+    stop_speed: float = Field(1e-3, gt=0, le=1, description="Speed below which the wagon counts as stopped, m/s; 0 < stop_speed <= 1 (1 mm/s).")
+    gravity: float = Field(9.81, gt=0, le=30, description="Gravitational acceleration, m/s^2; 0 < g <= 30.")
+
+
+class OutputConfig(BaseModel):
+    """What is written."""
+
+    model_config = _CFG
+    figures: bool = Field(True, description="Write figures/*.png.")
+    interval: float | None = Field(None, gt=0, description="Time-series sampling interval, s; empty: run.exchange_step.")
+    fields_interval: float | None = Field(None, gt=0, description="CFD: interval of VTK field output, s; empty: none.")
+    checkpoint_interval: float | None = Field(None, gt=0, description="Interval of checkpoints for --restart, s; empty: none.")
+
+
+class Scenario(BaseModel):
+    """A complete railslosh scenario."""
+
+    model_config = _CFG
+    wagon: WagonConfig = Field(default_factory=WagonConfig)
+    contact: ContactConfig = Field(default_factory=ContactConfig)
+    brake: BrakeConfig = Field(default_factory=BrakeConfig)
+    tank: TankConfig = Field(default_factory=TankConfig)
+    liquid: LiquidConfig = Field(default_factory=LiquidConfig)
+    slosh: SloshConfig = Field(default_factory=SloshConfig)
+    coupling: CouplingConfig = Field(default_factory=CouplingConfig)
+    run: RunConfig = Field(default_factory=RunConfig)
+    output: OutputConfig = Field(default_factory=OutputConfig)
+
+
+# --------------------------------------------------------------------------- loading
+
+
+def _describe(model: type[BaseModel], loc: tuple) -> str:
+    """The description of the field at ``loc`` (for error messages), or ''."""
+    cls: Any = model
+    desc = ""
+    for part in loc:
+        if not (isinstance(cls, type) and issubclass(cls, BaseModel)) or part not in cls.model_fields:
+            return desc
+        f = cls.model_fields[part]
+        desc = f.description or ""
+        ann = f.annotation
+        cls = ann if isinstance(ann, type) else None
+    return desc
+
+
+def _error_from_validation(exc: ValidationError, data: dict) -> ScenarioError:
+    err = exc.errors()[0]
+    loc = tuple(p for p in err["loc"] if not isinstance(p, int))
+    key = ".".join(str(p) for p in err["loc"]) or "scenario"
+    value = err.get("input")
+    if err["type"] == "extra_forbidden":
+        parent: Any = Scenario
+        for part in loc[:-1]:
+            parent = parent.model_fields[part].annotation if parent and part in parent.model_fields else None
+        allowed = ", ".join(parent.model_fields) if parent else ""
+        return ScenarioError(key, value, f"unknown setting; allowed here: {allowed}")
+    msg = err["msg"].removeprefix("Value error, ")
+    desc = _describe(Scenario, loc)
+    return ScenarioError(key, value, f"{msg}" + (f" ({desc})" if desc else ""))
+
+
+def parse_value(text: str) -> Any:
+    """A ``--set`` value: a TOML value (number, bool, string, array), else a bare string."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def apply_overrides(data: dict, overrides: list[str] | None) -> dict:
+    """Apply ``key.sub=value`` overrides to a nested dict (in place) and return it."""
+    for item in overrides or []:
+        if "=" not in item:
+            raise ScenarioError("--set", item, "expected key=value, e.g. liquid.fill=0.3")
+        key, text = item.split("=", 1)
+        parts = key.strip().split(".")
+        node = data
+        for p in parts[:-1]:
+            node = node.setdefault(p, {})
+            if not isinstance(node, dict):
+                raise ScenarioError(key, text, f"'{p}' is not a section")
+        node[parts[-1]] = parse_value(text.strip())
+    return data
+
+
+def scenario_from_dict(data: dict) -> Scenario:
+    """Validate a nested dict into a Scenario, raising ScenarioError with a one-line message."""
+    try:
+        sc = Scenario.model_validate(data)
+    except ValidationError as exc:
+        raise _error_from_validation(exc, data) from None
+    return sc
+
+
+def load_scenario(path: str | Path | None = None, overrides: list[str] | None = None) -> Scenario:
+    """Read a TOML scenario file (None: the defaults), apply ``--set`` overrides, validate."""
+    data: dict = {}
+    if path is not None:
+        p = Path(path)
+        if not p.is_file():
+            raise ScenarioError("SCENARIO", str(p), "no such file")
+        try:
+            data = tomllib.loads(p.read_text())
+        except tomllib.TOMLDecodeError as exc:
+            raise ScenarioError("SCENARIO", str(p), f"malformed TOML: {exc}") from None
+    return scenario_from_dict(apply_overrides(data, overrides))
+
+
+# --------------------------------------------------------------------------- TOML out
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        if math.isinf(v) or math.isnan(v):
+            return "inf" if v > 0 else ("-inf" if v < 0 else "nan")
+        return repr(v)
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, list | tuple):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise TypeError(f"cannot write {type(v).__name__} as TOML")
+
+
+def to_toml(sc: Scenario, comments: bool = True) -> str:
+    """The scenario as TOML, each field preceded by its description (unit and range)."""
+    lines: list[str] = ["# railslosh scenario (SI units). Generated; every field is shown.", ""]
+    for name in Scenario.model_fields:
+        section: BaseModel = getattr(sc, name)
+        lines.append(f"[{name}]")
+        tables: list[tuple[str, list]] = []
+        for fname, f in type(section).model_fields.items():
+            value = getattr(section, fname)
+            if isinstance(value, list) and value and isinstance(value[0], BaseModel):
+                tables.append((fname, value))
+                continue
+            if comments and f.description:
+                lines.append(f"# {f.description}")
+            if value is None:
+                lines.append(f"# {fname} =   (empty: see above)")
+            elif isinstance(value, list) and not value:
+                lines.append(f"{fname} = []")
+            else:
+                lines.append(f"{fname} = {_toml_value(value)}")
+        lines.append("")
+        for fname, items in tables:
+            for item in items:
+                lines.append(f"[[{name}.{fname}]]")
+                for k, v in item.model_dump().items():
+                    if v is not None:
+                        lines.append(f"{k} = {_toml_value(v)}")
+                lines.append("")
+    return "\n".join(lines)

@@ -1,0 +1,206 @@
+"""Simulation: stop time, wall clock, callbacks (schedule + action) around a model.
+
+Oceananigans-style: the model advances by ``dt``; every periodic action (output, progress,
+checkpoint) is a ``Callback(schedule, action)``. ``simulate(scenario)`` builds the whole run.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import __version__
+from .errors import NumericalError, ScenarioError
+from .model import CoupledModel, Sample
+from .wagon import layout as L
+
+
+@dataclass(frozen=True)
+class IterationInterval:
+    """Fires every ``n`` iterations (and at iteration 0)."""
+
+    n: int
+
+    def __call__(self, sim: Simulation) -> bool:
+        return sim.iteration % self.n == 0
+
+
+@dataclass
+class Callback:
+    """An action run whenever its schedule fires."""
+
+    schedule: Callable[[Simulation], bool]
+    action: Callable[[Simulation], None]
+    name: str = ""
+
+
+@dataclass
+class Simulation:
+    """Runs ``model.advance(dt)`` to ``stop_time``, calling the callbacks on their schedules.
+
+    Ctrl-C (KeyboardInterrupt) or a NumericalError ends the run early: ``interrupted`` /
+    ``error`` say so, and what was computed so far stays available.
+    """
+
+    model: CoupledModel
+    stop_time: float
+    dt: float
+    callbacks: list[Callback] = field(default_factory=list)
+    wall_time_limit: float | None = None
+    iteration: int = 0
+    interrupted: bool = False
+    error: Exception | None = None
+    wall_time: float = 0.0
+
+    @property
+    def time(self) -> float:
+        return self.model.t
+
+    @property
+    def n_steps(self) -> int:
+        return int(round(self.stop_time / self.dt))
+
+    def _fire(self) -> None:
+        for cb in self.callbacks:
+            if cb.schedule(self):
+                cb.action(self)
+
+    def run(self) -> Simulation:
+        t0 = time.perf_counter()
+        try:
+            if self.iteration == 0:
+                self._fire()
+            while self.iteration < self.n_steps:
+                self.model.advance(self.dt)
+                self.iteration += 1
+                self._fire()
+                if self.wall_time_limit and time.perf_counter() - t0 > self.wall_time_limit:
+                    self.interrupted = True
+                    break
+        except KeyboardInterrupt:
+            self.interrupted = True
+        except NumericalError as exc:
+            self.error = exc
+        self.wall_time += time.perf_counter() - t0
+        return self
+
+    @property
+    def complete(self) -> bool:
+        return self.iteration >= self.n_steps and not self.interrupted and self.error is None
+
+
+class Recorder:
+    """Collects ``Sample``s; the output writer's action."""
+
+    def __init__(self) -> None:
+        self.samples: list[Sample] = []
+
+    def __call__(self, sim: Simulation) -> None:
+        self.samples.append(sim.model.sample())
+
+
+def output_every(scenario) -> int:
+    """Output interval in exchange steps (the output interval must be a multiple)."""
+    dt = scenario.run.exchange_step
+    interval = scenario.output.interval or dt
+    n = interval / dt
+    if abs(n - round(n)) > 1e-9 * max(n, 1.0) or round(n) < 1:
+        raise ScenarioError("output.interval", interval,
+                            f"must be a whole multiple of run.exchange_step = {dt}")
+    return int(round(n))
+
+
+@dataclass
+class Result:
+    """A finished (or interrupted) run: ``summary`` (dict) and ``timeseries`` (xarray.Dataset)."""
+
+    scenario: object
+    summary: dict
+    timeseries: object
+    simulation: Simulation | None = None
+
+
+def summarize(scenario, model: CoupledModel, samples: list[Sample], sim: Simulation) -> dict:
+    """The summary.json dictionary (keys fixed by the foundation issue)."""
+    ts = np.array([s.t for s in samples])
+    ys = np.array([s.y for s in samples])
+    acc = np.array([s.ydot[L.N_DOF + L.X] for s in samples])
+    F = np.array([s.loads.force for s in samples])
+    M = np.array([s.loads.moment for s in samples])
+    P = np.array([s.wheel_loads for s in samples])
+    q_eq = model.q_eq
+    P0 = model.wagon.wheel_loads(q_eq)
+    v0 = scenario.run.initial_speed
+    stopped = model.stop_time is not None
+    t_stop = model.stop_time
+    rel = ys[:, :L.N_DOF] - q_eq
+    brake_phase = ts <= (t_stop if stopped else ts[-1])
+    out = {
+        "slosh_model": scenario.slosh.model,
+        "dof_count": L.N_DOF,
+        "fill": scenario.liquid.fill,
+        "liquid_mass_kg": float(model.slosh.mass),
+        "total_mass_kg": float(model.wagon.total_mass),
+        "complete": bool(sim.complete),
+        "stopped": bool(stopped),
+        "stopping_time_s": float(t_stop) if stopped else None,
+        "stopping_distance_m": float(model.stop_x - ys[0, L.X]) if stopped else None,
+        "max_deceleration_m_s2": float(np.max(-acc[brake_phase])) if len(acc) else None,
+        "mean_deceleration_m_s2": float(v0 / t_stop) if stopped and t_stop > 0 else None,
+        "max_abs_slosh_force_x_N": float(np.max(np.abs(F[:, 0]))),
+        "max_abs_slosh_moment_y_Nm": float(np.max(np.abs(M[:, 1]))),
+        "max_abs_carbody_vertical_m": float(np.max(np.abs(rel[:, L.ZC]))),
+        "max_abs_carbody_pitch_rad": float(np.max(np.abs(rel[:, L.THC]))),
+        "max_abs_carbody_roll_rad": float(np.max(np.abs(rel[:, L.PHC]))),
+        "initial_wheel_loads_N": [float(x) for x in P0],
+        "min_wheel_load_N": float(P.min()),
+        "max_wheel_unloading_ratio": float(np.max((P0[None, :] - P) / P0[None, :])),
+        "end_time_s": float(ts[-1]),
+        "wall_time_s": float(sim.wall_time),
+        "wagon_steps": int(model.wagon_steps),
+        "railslosh_version": __version__,
+    }
+    if sim.error is not None:
+        out["error"] = str(sim.error)
+    if sim.interrupted:
+        out["interrupted"] = True
+    for k, v in model.slosh.diagnostics().items():
+        out.setdefault(k, v)
+    return out
+
+
+def build(scenario):
+    """The tank, slosh model and coupled model of a scenario."""
+    from .slosh import registry
+    from .tank import build_tank
+
+    tank = build_tank(scenario.tank)
+    models = registry()
+    name = scenario.slosh.model
+    if name not in models:
+        raise ScenarioError("slosh.model", name,
+                            f"not available in this installation; available: {', '.join(sorted(models))}")
+    slosh = models[name].from_scenario(scenario, tank)
+    return tank, slosh, CoupledModel(scenario, slosh)
+
+
+def simulate(scenario, callbacks: list[Callback] | None = None, wall_time_limit: float | None = None) -> Result:
+    """Run a scenario in memory and return its Result (``.summary``, ``.timeseries``)."""
+    from .io.timeseries import to_dataset
+
+    if scenario.run.mode != "coupled":
+        raise ScenarioError("run.mode", scenario.run.mode, "only 'coupled' runs are available so far")
+    _, _, model = build(scenario)
+    rec = Recorder()
+    cbs = [Callback(IterationInterval(output_every(scenario)), rec, "output")]
+    cbs += callbacks or []
+    sim = Simulation(model, scenario.run.end_time, scenario.run.exchange_step, cbs,
+                     wall_time_limit=wall_time_limit)
+    sim.run()
+    if not rec.samples or rec.samples[-1].t < model.t:
+        rec(sim)
+    summary = summarize(scenario, model, rec.samples, sim)
+    return Result(scenario, summary, to_dataset(scenario, model, rec.samples, summary), sim)

@@ -1,0 +1,164 @@
+"""The slosh-model interface that every cargo model implements.
+
+A slosh model owns the liquid's state and advances it over one exchange step, given the
+rigid motion of the tank frame (axes and signs: ``docs/conventions.md``). It returns the
+total force of the liquid on the tank and its moment about the tank origin O, in tank-frame
+components (the paper's eqs. 24-25, weight included).
+
+The wagon carries the *frozen* liquid (mass, centroid, inertia of the liquid at rest) in its
+own equations of motion; the coupling exchanges only the remainder
+``loads - rigid_loads(frozen, motion)`` (model-notes item 13). That keeps the partitioned
+coupling free of the added-mass instability.
+
+The frozen body's inertia enters the rigid-body loads (Newton-Euler about O):
+
+    F = m (g_eff - alpha x c - omega x (omega x c))
+    M = c x F - (J alpha + omega x J omega)
+
+with c the centroid, J the inertia tensor about the centroid, g_eff = g_tank - a_O.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class RigidBody:
+    """Mass properties of a rigid (frozen) liquid body in the tank frame.
+
+    mass: kg; centroid: m, tank frame (3,); inertia: kg m^2 about the centroid (3, 3).
+    """
+
+    mass: float
+    centroid: np.ndarray
+    inertia: np.ndarray
+
+    @staticmethod
+    def empty() -> RigidBody:
+        return RigidBody(0.0, np.zeros(3), np.zeros((3, 3)))
+
+
+@dataclass(frozen=True)
+class TankState:
+    """Instantaneous rigid motion of the tank frame, tank-frame components.
+
+    g_eff: g_tank - a_O, m/s^2 (3,); omega: angular velocity, rad/s (3,);
+    alpha: angular acceleration, rad/s^2 (3,).
+    """
+
+    g_eff: np.ndarray
+    omega: np.ndarray
+    alpha: np.ndarray
+
+    @staticmethod
+    def at_rest(g: float = 9.81) -> TankState:
+        return TankState(np.array([0.0, 0.0, g]), np.zeros(3), np.zeros(3))
+
+
+@dataclass(frozen=True)
+class TankMotion:
+    """The tank's motion over one exchange step [t0, t0 + dt], linear in time between the
+    states at its ends (what a partitioned co-simulation can know of it)."""
+
+    t0: float
+    dt: float
+    start: TankState
+    end: TankState
+
+    def at(self, t: float) -> TankState:
+        """Linear interpolation of the tank state at time t in [t0, t0 + dt]."""
+        s = 0.0 if self.dt <= 0.0 else min(max((t - self.t0) / self.dt, 0.0), 1.0)
+        a, b = self.start, self.end
+        return TankState(
+            (1 - s) * a.g_eff + s * b.g_eff,
+            (1 - s) * a.omega + s * b.omega,
+            (1 - s) * a.alpha + s * b.alpha,
+        )
+
+
+@dataclass
+class Loads:
+    """Liquid on tank: force (N, (3,)) and moment about O (N m, (3,)), tank frame;
+    liquid centroid (m, (3,)); ``extra`` holds model-specific diagnostics (name -> float)."""
+
+    force: np.ndarray
+    moment: np.ndarray
+    centroid: np.ndarray
+    extra: dict[str, float] = field(default_factory=dict)
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross product of two 3-vectors (np.cross is slow for single vectors)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+def rigid_loads(body: RigidBody, state: TankState) -> Loads:
+    """Force and moment of a rigid body on the tank (Newton-Euler, see module docstring)."""
+    c, J, w, al = body.centroid, body.inertia, state.omega, state.alpha
+    acc_rel = cross(al, c) + cross(w, cross(w, c))
+    force = body.mass * (state.g_eff - acc_rel)
+    moment = cross(c, force) - (J @ al + cross(w, J @ w))
+    return Loads(force, moment, c.copy())
+
+
+class SloshModel(ABC):
+    """Base class of all cargo models.
+
+    Subclasses set ``name`` and implement ``advance``; models whose remainder is always zero
+    (``none``, ``rigid``) set ``exchanges = False`` so the wagon can integrate without
+    stopping at exchange steps.
+    """
+
+    name: ClassVar[str] = ""
+    exchanges: ClassVar[bool] = True
+
+    def __init__(self, frozen: RigidBody) -> None:
+        self.frozen = frozen
+
+    @property
+    def mass(self) -> float:
+        """Liquid mass, kg."""
+        return self.frozen.mass
+
+    def initialize(self, state: TankState, t0: float = 0.0) -> Loads:
+        """Put the liquid at rest in equilibrium with ``state``; return its loads."""
+        return rigid_loads(self.frozen, state)
+
+    @abstractmethod
+    def advance(self, motion: TankMotion) -> Loads:
+        """Advance the liquid over ``motion`` and return its loads at the end of the step."""
+
+    def remainder(self, loads: Loads, state: TankState) -> Loads:
+        """The part of ``loads`` not already carried by the frozen liquid in the wagon."""
+        r = rigid_loads(self.frozen, state)
+        return Loads(loads.force - r.force, loads.moment - r.moment, loads.centroid, loads.extra)
+
+    def checkpoint(self) -> Any:
+        """An object from which ``restore`` can put the model back to this state."""
+        return None
+
+    def restore(self, saved: Any) -> None:  # noqa: B027 - stateless models need nothing
+        """Return to a state saved by ``checkpoint``."""
+
+    def diagnostics(self) -> dict[str, float]:
+        """Model-specific summary figures for ``summary.json``."""
+        return {}
+
+
+_REGISTRY: dict[str, type[SloshModel]] = {}
+
+
+def register(cls: type[SloshModel]) -> type[SloshModel]:
+    """Class decorator: make a slosh model available as ``slosh.model = cls.name``."""
+    _REGISTRY[cls.name] = cls
+    return cls
+
+
+def registry() -> dict[str, type[SloshModel]]:
+    """Registered slosh models by name."""
+    return dict(_REGISTRY)

@@ -1,0 +1,141 @@
+"""Staggered (MAC) Cartesian grid over the tank's bounding box, with FAVOR fractions.
+
+Cell (i, j, k) spans ``lo + [i, i+1] h[0]`` (and likewise in y, z), tank frame (x forward,
+y right, z down; ``docs/conventions.md``). Velocity components live on the faces normal to
+their direction (Harlow & Welch 1965): ``u`` (nx+1, ny, nz), ``v`` (nx, ny+1, nz),
+``w`` (nx, ny, nz+1); pressure and the VOF fraction live at cell centres.
+
+The walls are described by the open fractions of Hirt & Sicilian (1985, "FAVOR"): ``vol``
+(open volume fraction of each cell) and ``ax, ay, az`` (open area fraction of each face).
+The faces on the boundary of the box are always closed (fraction 0). A rectangular
+(``box``) tank fills the box exactly: every cell is open.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+
+@dataclass
+class Grid:
+    """The grid: ``n`` cells per direction, spacing ``h`` (3,), lower corner ``lo`` (3,), m,
+    and the FAVOR fractions ``vol`` (n), ``ax`` (nx+1, ny, nz), ``ay``, ``az``."""
+
+    n: tuple[int, int, int]
+    h: np.ndarray
+    lo: np.ndarray
+    vol: np.ndarray
+    ax: np.ndarray
+    ay: np.ndarray
+    az: np.ndarray
+
+    @property
+    def cells(self) -> int:
+        """Number of cells in the bounding box."""
+        return int(np.prod(self.n))
+
+    @property
+    def cell_volume(self) -> float:
+        """Volume of one (uncut) cell, m^3."""
+        return float(np.prod(self.h))
+
+    @property
+    def open_volume(self) -> float:
+        """Open (tank) volume of the grid, m^3."""
+        return float(self.vol.sum()) * self.cell_volume
+
+    @property
+    def is_box(self) -> bool:
+        """True when every cell is open (rectangular tank filling the box)."""
+        return bool(np.all(self.vol == 1.0))
+
+    def centres(self, d: int) -> np.ndarray:
+        """Cell-centre coordinates along direction d, m."""
+        return self.lo[d] + (np.arange(self.n[d]) + 0.5) * self.h[d]
+
+    def faces(self, d: int) -> np.ndarray:
+        """Face coordinates along direction d, m (n[d] + 1 values)."""
+        return self.lo[d] + np.arange(self.n[d] + 1) * self.h[d]
+
+    def fractions(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(ax, ay, az) as a tuple (for kernels indexing by direction)."""
+        return self.ax, self.ay, self.az
+
+
+def _sizes(extent: np.ndarray, cells: int | None, cell_size: float | None) -> float:
+    """Cube edge from a target cell count over the box (or an explicit edge)."""
+    if cell_size is not None:
+        return float(cell_size)
+    if cells is None:
+        raise ValueError("give cells or cell_size")
+    return float((np.prod(extent) / cells) ** (1.0 / 3.0))
+
+
+def box_grid(
+    length: float,
+    width: float,
+    height: float,
+    cells: int | None = None,
+    cell_size: float | None = None,
+    n: tuple[int, int, int] | None = None,
+) -> Grid:
+    """Grid filling a rectangular tank ``length x width x height`` centred at O.
+
+    The number of cells per direction is ``round(extent / edge)`` (at least 1), the edge
+    taken from ``cell_size`` or from ``cells`` over the box; the spacing is then adjusted per
+    direction so that the walls lie on faces (cells are near-cubes). ``n`` overrides both.
+    """
+    extent = np.array([length, width, height], float)
+    if n is None:
+        edge = _sizes(extent, cells, cell_size)
+        n = tuple(max(1, int(round(e / edge))) for e in extent)  # type: ignore[assignment]
+    assert n is not None
+    h = extent / np.array(n, float)
+    vol = np.ones(n)
+    ax = np.ones((n[0] + 1, n[1], n[2]))
+    ay = np.ones((n[0], n[1] + 1, n[2]))
+    az = np.ones((n[0], n[1], n[2] + 1))
+    _close_boundary(ax, ay, az)
+    return Grid(tuple(int(v) for v in n), h, -0.5 * extent, vol, ax, ay, az)  # type: ignore[arg-type]
+
+
+def _close_boundary(ax: np.ndarray, ay: np.ndarray, az: np.ndarray) -> None:
+    ax[0], ax[-1] = 0.0, 0.0
+    ay[:, 0], ay[:, -1] = 0.0, 0.0
+    az[:, :, 0], az[:, :, -1] = 0.0, 0.0
+
+
+def tank_grid(
+    tank: Any, cells: int | None = None, cell_size: float | None = None, vol_min: float = 1e-3
+) -> Grid:
+    """Cube grid centred on ``tank.bounds()`` with FAVOR fractions from
+    ``tank.cell_fractions`` (the railslosh.tank API: vol (nx,ny,nz), ax (nx+1,ny,nz), ay, az
+    open fractions); cut cells below ``vol_min`` are closed."""
+    lo, hi = (np.asarray(b, float) for b in tank.bounds())
+    extent = hi - lo
+    edge = _sizes(extent, cells, cell_size)
+    n = tuple(max(1, int(np.ceil(e / edge - 1e-9))) for e in extent)
+    h = np.full(3, edge)
+    lo = 0.5 * (lo + hi) - 0.5 * h * np.array(n)  # centred: symmetric tanks stay symmetric
+    vol, ax, ay, az = (np.array(a, float) for a in tank.cell_fractions(lo, h, n))
+    _close_boundary(ax, ay, az)
+    _drop_slivers(vol, ax, ay, az, vol_min)
+    return Grid(n, h, lo, vol, ax, ay, az)  # type: ignore[arg-type]
+
+
+def _drop_slivers(
+    vol: np.ndarray, ax: np.ndarray, ay: np.ndarray, az: np.ndarray, vol_min: float
+) -> None:
+    """Close cut cells with an open fraction below vol_min and every face next to a closed
+    cell (slivers carry no usable pressure equation; the volume lost is < vol_min of a
+    cell per cut cell), and round face fractions below 1e-9 to zero."""
+    vol[vol < vol_min] = 0.0
+    closed = vol <= 0.0
+    ax[1:-1][closed[:-1] | closed[1:]] = 0.0
+    ay[:, 1:-1][closed[:, :-1] | closed[:, 1:]] = 0.0
+    az[:, :, 1:-1][closed[:, :, :-1] | closed[:, :, 1:]] = 0.0
+    for a in (ax, ay, az):
+        a[a < 1e-9] = 0.0

@@ -1,0 +1,301 @@
+"""Loads of the liquid on the tank: wall pressure (paper eqs. 24-25) plus wall shear.
+
+    F = sum_Q p_i A_i n_i + sum_Q tau_i A_i,     M = sum_Q r_i x F_i     (about O)
+
+over the wetted wall faces Q. The wall pressure is the cell pressure extrapolated to the
+wall with the local body force (at a wall the normal velocity vanishes, so
+dp/dn = rho F.n): p(r) = p_c + rho F.(r - r_c). On a face that the free surface crosses
+(the linear pressure changes sign over it) the positive part of p(r) is integrated on a
+sub-grid, so that partially wetted faces carry the right force and moment. Cells that hold
+liquid but are gas in the pressure solve (f < 1/2) take their pressure from their deepest
+liquid neighbour. Shear: tau = mu u_t / (h/2) from the tangential velocity at the cell
+centre (no-slip wall half a cell away).
+
+An independent check is the liquid's momentum balance in the tank frame (paper eq. 20
+integrated over the liquid):
+
+    F_on_tank = int rho F dV - d/dt int rho u dV
+              = m (g_eff - alpha x c - omega x (omega x c)) - 2 omega x P - dP/dt,
+
+P = int rho u dV; :func:`momentum` provides P and the solver the difference quotient.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .vof import plane_alpha
+
+NSUB = 8  # sub-grid per direction on a face crossed by the free surface
+
+
+@njit(cache=True)
+def _force_density(
+    x: float, y: float, z: float, g: np.ndarray, om: np.ndarray, al: np.ndarray
+) -> tuple[float, float, float]:
+    """g_eff - alpha x r - omega x (omega x r) at r (no Coriolis: u = 0 at walls)."""
+    # omega x r
+    wx = om[1] * z - om[2] * y
+    wy = om[2] * x - om[0] * z
+    wz = om[0] * y - om[1] * x
+    # omega x (omega x r)
+    cx = om[1] * wz - om[2] * wy
+    cy = om[2] * wx - om[0] * wz
+    cz = om[0] * wy - om[1] * wx
+    ax = al[1] * z - al[2] * y
+    ay = al[2] * x - al[0] * z
+    az = al[0] * y - al[1] * x
+    return g[0] - ax - cx, g[1] - ay - cy, g[2] - az - cz
+
+
+@njit(cache=True)
+def _cross(a0: float, a1: float, a2: float, b0: float, b1: float, b2: float):
+    return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+
+
+@njit(cache=True)
+def _face_load(
+    pref: float,
+    rx: float,
+    ry: float,
+    rz: float,
+    fx: float,
+    fy: float,
+    fz: float,
+    rho: float,
+    cx: float,
+    cy: float,
+    cz: float,
+    d: int,
+    sgn: float,
+    h: np.ndarray,
+) -> tuple[float, float, float, float, float, float]:
+    """Pressure force and moment about O of the wall face centred at (cx, cy, cz) with
+    outward normal sgn e_d, for the linear pressure p(r) = pref + rho F.(r - r_ref) where
+    positive (the wetted part)."""
+    t1 = (d + 1) % 3
+    t2 = (d + 2) % 3
+    p0 = pref + rho * (fx * (cx - rx) + fy * (cy - ry) + fz * (cz - rz))
+    F1 = fx if t1 == 0 else (fy if t1 == 1 else fz)
+    F2 = fx if t2 == 0 else (fy if t2 == 1 else fz)
+    g1 = rho * F1
+    g2 = rho * F2
+    h1 = h[t1]
+    h2 = h[t2]
+    area = h1 * h2
+    n0 = sgn if d == 0 else 0.0
+    n1 = sgn if d == 1 else 0.0
+    n2 = sgn if d == 2 else 0.0
+    span = 0.5 * (abs(g1) * h1 + abs(g2) * h2)
+    if p0 + span <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    if p0 - span >= 0.0:
+        # int (c + s) x (p0 + G.s) n dA = c x (p0 A n) + (int s (G.s) dA) x n
+        f0, f1, f2 = p0 * area * n0, p0 * area * n1, p0 * area * n2
+        m0, m1, m2 = _cross(cx, cy, cz, f0, f1, f2)
+        s1 = g1 * h1 * h1 * area / 12.0
+        s2 = g2 * h2 * h2 * area / 12.0
+        q0 = (s1 if t1 == 0 else 0.0) + (s2 if t2 == 0 else 0.0)
+        q1 = (s1 if t1 == 1 else 0.0) + (s2 if t2 == 1 else 0.0)
+        q2 = (s1 if t1 == 2 else 0.0) + (s2 if t2 == 2 else 0.0)
+        e0, e1, e2 = _cross(q0, q1, q2, n0, n1, n2)
+        return f0, f1, f2, m0 + e0, m1 + e1, m2 + e2
+    da = area / (NSUB * NSUB)
+    F = 0.0
+    m0 = 0.0
+    m1 = 0.0
+    m2 = 0.0
+    for a in range(NSUB):
+        o1 = ((a + 0.5) / NSUB - 0.5) * h1
+        for b in range(NSUB):
+            o2 = ((b + 0.5) / NSUB - 0.5) * h2
+            ps = p0 + g1 * o1 + g2 * o2
+            if ps <= 0.0:
+                continue
+            q0 = cx + (o1 if t1 == 0 else 0.0) + (o2 if t2 == 0 else 0.0)
+            q1 = cy + (o1 if t1 == 1 else 0.0) + (o2 if t2 == 1 else 0.0)
+            q2 = cz + (o1 if t1 == 2 else 0.0) + (o2 if t2 == 2 else 0.0)
+            fs = ps * da
+            e0, e1, e2 = _cross(q0, q1, q2, fs * n0, fs * n1, fs * n2)
+            F += fs
+            m0 += e0
+            m1 += e1
+            m2 += e2
+    return F * n0, F * n1, F * n2, m0, m1, m2
+
+
+@njit(cache=True)
+def wall_loads(
+    f: np.ndarray,
+    cc: np.ndarray,
+    p: np.ndarray,
+    u: np.ndarray,
+    v: np.ndarray,
+    w: np.ndarray,
+    vol: np.ndarray,
+    ax: np.ndarray,
+    ay: np.ndarray,
+    az: np.ndarray,
+    lo: np.ndarray,
+    h: np.ndarray,
+    rho: float,
+    mu: float,
+    g: np.ndarray,
+    om: np.ndarray,
+    al: np.ndarray,
+    part: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """out[0:3] = pressure + shear force of the liquid on the walls, out[3:6] = its moment
+    about O, out[6:9] = the shear force alone; tank frame. part (nx, 9) is scratch."""
+    nx, ny, nz = f.shape
+    for i_ in range(nx):
+        i = np.int64(i_)
+        for q in range(9):
+            part[i, q] = 0.0
+        xc = lo[0] + (i + 0.5) * h[0]
+        for j in range(ny):
+            yc = lo[1] + (j + 0.5) * h[1]
+            for k in range(nz):
+                fc = f[i, j, k]
+                if fc <= 0.0 or vol[i, j, k] <= 0.0:
+                    continue
+                zc = lo[2] + (k + 0.5) * h[2]
+                # pressure reference: the cell itself or its deepest liquid neighbour
+                ri, rj, rk = -1, -1, -1
+                if cc[i, j, k]:
+                    ri, rj, rk = i, j, k
+                else:
+                    best = -1e300
+                    gx, gy, gz = _force_density(xc, yc, zc, g, om, al)
+                    for e in range(3):
+                        for s in (-1, 1):
+                            a, b, c = i, j, k
+                            if e == 0:
+                                a += s
+                            elif e == 1:
+                                b += s
+                            else:
+                                c += s
+                            if a < 0 or b < 0 or c < 0 or a >= nx or b >= ny or c >= nz:
+                                continue
+                            if not cc[a, b, c]:
+                                continue
+                            gs = (gx, gy, gz)[e] * s * h[e]
+                            if gs > best:
+                                best = gs
+                                ri, rj, rk = a, b, c
+                if ri < 0:
+                    continue
+                rx = lo[0] + (ri + 0.5) * h[0]
+                ry = lo[1] + (rj + 0.5) * h[1]
+                rz = lo[2] + (rk + 0.5) * h[2]
+                fx, fy, fz = _force_density(rx, ry, rz, g, om, al)
+                pref = p[ri, rj, rk]
+                full = vol[i, j, k] >= 1.0
+                if not full:
+                    # cut cell: one wall patch, area vector W = (a- - a+) A_d e_d (the
+                    # divergence theorem on the open part), on the plane that cuts off the
+                    # open volume fraction normal to W (PLIC of the wall), at the foot of
+                    # the normal from the cell centre
+                    W0 = (ax[i, j, k] - ax[i + 1, j, k]) * h[1] * h[2]
+                    W1 = (ay[i, j, k] - ay[i, j + 1, k]) * h[0] * h[2]
+                    W2 = (az[i, j, k] - az[i, j, k + 1]) * h[0] * h[1]
+                    if W0 == 0.0 and W1 == 0.0 and W2 == 0.0:
+                        continue
+                    m0, m1, m2 = W0 * h[0], W1 * h[1], W2 * h[2]
+                    alw = plane_alpha(m0, m1, m2, vol[i, j, k])
+                    mm = m0 * m0 + m1 * m1 + m2 * m2
+                    t = (alw - 0.5 * (m0 + m1 + m2)) / mm
+                    px = lo[0] + (i + min(max(0.5 + t * m0, 0.0), 1.0)) * h[0]
+                    py = lo[1] + (j + min(max(0.5 + t * m1, 0.0), 1.0)) * h[1]
+                    pz = lo[2] + (k + min(max(0.5 + t * m2, 0.0), 1.0)) * h[2]
+                    pw = pref + rho * (fx * (px - rx) + fy * (py - ry) + fz * (pz - rz))
+                    if pw > 0.0:
+                        F0, F1, F2 = pw * W0, pw * W1, pw * W2
+                        e0, e1, e2 = _cross(px, py, pz, F0, F1, F2)
+                        part[i, 0] += F0
+                        part[i, 1] += F1
+                        part[i, 2] += F2
+                        part[i, 3] += e0
+                        part[i, 4] += e1
+                        part[i, 5] += e2
+                    continue
+                for d in range(3):
+                    if d == 0:
+                        am, ap = ax[i, j, k], ax[i + 1, j, k]
+                    elif d == 1:
+                        am, ap = ay[i, j, k], ay[i, j + 1, k]
+                    else:
+                        am, ap = az[i, j, k], az[i, j, k + 1]
+                    for side in range(2):
+                        sgn = -1.0 if side == 0 else 1.0
+                        closed = (am if side == 0 else ap) <= 0.0
+                        if not closed:
+                            continue
+                        off = 0.5 * sgn * h[d]
+                        cx = xc + (off if d == 0 else 0.0)
+                        cy = yc + (off if d == 1 else 0.0)
+                        cz = zc + (off if d == 2 else 0.0)
+                        ld = _face_load(pref, rx, ry, rz, fx, fy, fz, rho, cx, cy, cz, d, sgn, h)
+                        for q in range(6):
+                            part[i, q] += ld[q]
+                        # wall shear from the tangential velocity (uncut cells)
+                        if mu > 0.0:
+                            uc = (
+                                0.5 * (u[i, j, k] + u[i + 1, j, k]),
+                                0.5 * (v[i, j, k] + v[i, j + 1, k]),
+                                0.5 * (w[i, j, k] + w[i, j, k + 1]),
+                            )
+                            wgt = min(fc, 1.0) * mu * h[(d + 1) % 3] * h[(d + 2) % 3] / (0.5 * h[d])
+                            for e in range(3):
+                                if e == d:
+                                    continue
+                                fs = wgt * uc[e]
+                                e0, e1, e2 = _cross(
+                                    cx, cy, cz, fs if e == 0 else 0.0, fs if e == 1 else 0.0,
+                                    fs if e == 2 else 0.0,
+                                )
+                                part[i, e] += fs
+                                part[i, 6 + e] += fs
+                                part[i, 3] += e0
+                                part[i, 4] += e1
+                                part[i, 5] += e2
+    for q in range(9):
+        out[q] = part[:, q].sum()
+
+
+@njit(cache=True)
+def momentum(
+    u: np.ndarray,
+    v: np.ndarray,
+    w: np.ndarray,
+    f: np.ndarray,
+    vol: np.ndarray,
+    part: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """out[0:3] = sum over interior faces of u_face * (liquid volume of the half cells
+    either side), in cell volumes (multiply by rho and the cell volume for kg m/s).
+    part (nx+1, 3) is scratch."""
+    nx, ny, nz = f.shape
+    for i_ in range(nx + 1):
+        i = np.int64(i_)
+        sx = 0.0
+        sy = 0.0
+        sz = 0.0
+        for j in range(ny):
+            for k in range(nz):
+                if 0 < i < nx:
+                    m = 0.5 * (f[i - 1, j, k] * vol[i - 1, j, k] + f[i, j, k] * vol[i, j, k])
+                    sx += u[i, j, k] * m
+                if i < nx:
+                    mc = 0.5 * f[i, j, k] * vol[i, j, k]
+                    sy += (v[i, j, k] + v[i, j + 1, k]) * mc
+                    sz += (w[i, j, k] + w[i, j, k + 1]) * mc
+        part[i, 0] = sx
+        part[i, 1] = sy
+        part[i, 2] = sz
+    for q in range(3):
+        out[q] = part[:, q].sum()

@@ -1,0 +1,101 @@
+"""The explicit momentum predictor, fusing advection, viscosity and body force.
+
+    u* = u^n + dt [ -(u.grad)u + nu lap(u) + F ]      on every fluid face,
+
+F from :mod:`.body_force` (eq. 20), advection from :mod:`.advection`, viscosity from
+:mod:`.viscosity`. A fluid face is an open interior face next to at least one liquid
+cell (the faces whose velocity the projection determines); the other faces keep their
+(extrapolated) values. One pass per component reads each array once.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from .advection import advection_term
+from .body_force import body_term
+from .viscosity import laplacian_term
+
+
+@njit(parallel=True, cache=True)
+def fluid_faces(
+    d: int, cc: np.ndarray, afrac: np.ndarray, mask: np.ndarray
+) -> None:
+    """mask = 1 on open interior d-faces with a liquid cell (cc = 1) on either side."""
+    n0, n1, n2 = mask.shape
+    nd = cc.shape[d]
+    for a_ in prange(n0):
+        a = np.int64(a_)
+        for b in range(n1):
+            for c in range(n2):
+                ia = a if d == 0 else (b if d == 1 else c)
+                m = 0
+                if 0 < ia < nd and afrac[a, b, c] > 0.0:
+                    if d == 0:
+                        m = cc[a - 1, b, c] | cc[a, b, c]
+                    elif d == 1:
+                        m = cc[a, b - 1, c] | cc[a, b, c]
+                    else:
+                        m = cc[a, b, c - 1] | cc[a, b, c]
+                mask[a, b, c] = m
+
+
+@njit(parallel=True, cache=True)
+def predict(
+    d: int,
+    u: np.ndarray,
+    v: np.ndarray,
+    w: np.ndarray,
+    mask: np.ndarray,
+    out: np.ndarray,
+    lo: np.ndarray,
+    h: np.ndarray,
+    dt: float,
+    nu: float,
+    g: np.ndarray,
+    om: np.ndarray,
+    al: np.ndarray,
+    advect: bool,
+) -> None:
+    """out = u* for component d (see module docstring)."""
+    vel = (u, v, w)
+    q = vel[d]
+    n0, n1, n2 = q.shape
+    for a0 in prange(n0):
+        a = np.int64(a0)
+        for b0 in range(n1):
+            b = np.int64(b0)
+            for c0 in range(n2):
+                c = np.int64(c0)
+                if not mask[a, b, c]:
+                    out[a, b, c] = q[a, b, c]
+                    continue
+                rhs = body_term(d, vel, a, b, c, lo, h, g, om, al)
+                if nu > 0.0:
+                    rhs += nu * laplacian_term(d, q, a, b, c, h)
+                if advect:
+                    rhs -= advection_term(d, q, vel, a, b, c, h)
+                out[a, b, c] = q[a, b, c] + dt * rhs
+
+
+@njit(parallel=True, cache=True)
+def max_speed(q: np.ndarray, mask: np.ndarray, part: np.ndarray) -> float:
+    """max |q| over the fluid faces (NaN propagates). ``part`` (n0,) is scratch."""
+    n0, n1, n2 = q.shape
+    for a_ in prange(n0):
+        a = np.int64(a_)
+        m = 0.0
+        for b in range(n1):
+            for c in range(n2):
+                if mask[a, b, c]:
+                    x = abs(q[a, b, c])
+                    if not (x <= m):  # NaN-safe: NaN wins
+                        m = x
+        part[a] = m
+    r = 0.0
+    for a in range(n0):
+        x = part[a]
+        if not (x <= r):
+            r = x
+    return r

@@ -1,0 +1,394 @@
+"""The CFD slosh solver: owns the state and advances it in adaptive sub-steps.
+
+One sub-step (first order in time, the paper's setting; the free surface uses the new
+velocity, a symplectic-Euler coupling that keeps gravity waves neutrally stable):
+
+1. liquid mask c = [f >= 1/2] and PLIC planes of f^n;
+2. predictor u* on the fluid faces (:mod:`.momentum`: advection, viscosity, eq. 20 body
+   force at the mid-step tank state);
+3. projection (:mod:`.projection`): ghost-fluid Poisson problem on the liquid cells,
+   MG-preconditioned CG warm-started from the previous pressure, u = u* - dt/rho G p;
+4. extension of the velocity into the gas (:mod:`.extrapolation`);
+5. direction-split geometric VOF with the Weymouth-Yue correction (:mod:`.vof`), using the
+   same c as the projection, so the liquid volume is conserved to the solver tolerance.
+
+The sub-step is the largest that keeps the Courant number below ``cfl`` (sum over the
+directions), the explicit viscous number below 0.4 and dt below 0.5 sqrt(h/|g_eff|)
+(explicit free-surface gravity waves); an exchange step is split into equal sub-steps.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from ...errors import NumericalError
+from ..base import Loads, TankMotion, TankState
+from . import loads as _loads
+from . import vof
+from .extrapolation import extrapolate
+from .grid import Grid
+from .momentum import fluid_faces, max_speed, predict
+from .projection import Poisson, correct, divergence_rhs
+
+
+@dataclass
+class SolverSettings:
+    """Numerical settings (defaults are what the tests and validation use)."""
+
+    cfl: float = 0.4
+    advect: bool = True
+    layers: int = 3
+    div_tol: float = 1e-10  # max |div u| dt per cell after the projection (fraction of a cell)
+    maxit: int = 200
+    max_substeps: int = 5000  # per exchange step: more means a CFL runaway
+    gravity_number: float = 0.5
+    viscous_number: float = 0.4
+    theta_min: float = 1e-3
+    threads: int = 0  # numba threads; 0: one below parallel_cells cells, else all
+    parallel_cells: int = 30000
+
+
+class CFDSolver:
+    """Liquid-only incompressible Navier-Stokes + VOF in the tank frame (see module doc)."""
+
+    def __init__(
+        self, grid: Grid, density: float, viscosity: float, settings: SolverSettings | None = None
+    ) -> None:
+        self.grid = grid
+        self.rho = float(density)
+        self.mu = float(viscosity)
+        self.nu = self.mu / self.rho
+        self.set = settings or SolverSettings()
+        n = grid.n
+        self.fr = grid.fractions()
+        self.vol = np.ascontiguousarray(grid.vol)
+        self.h = np.asarray(grid.h, float)
+        self.lo = np.asarray(grid.lo, float)
+        self.area = np.array([self.h[1] * self.h[2], self.h[0] * self.h[2], self.h[0] * self.h[1]])
+        shapes = [(n[0] + 1, n[1], n[2]), (n[0], n[1] + 1, n[2]), (n[0], n[1], n[2] + 1)]
+        # state
+        self.vel = tuple(np.zeros(s) for s in shapes)
+        self.f = np.zeros(n)
+        self.p = np.zeros(n)
+        self.cc = np.zeros(n, np.uint8)
+        self.t = 0.0
+        # scratch
+        self.star = tuple(np.zeros(s) for s in shapes)
+        self.mask = tuple(np.zeros(s, np.uint8) for s in shapes)
+        self.k0 = tuple(np.zeros(s, np.uint8) for s in shapes)
+        self.k1 = tuple(np.zeros(s, np.uint8) for s in shapes)
+        self.flux = tuple(np.zeros(s) for s in shapes)
+        self.nrm = np.zeros((3, *n))
+        self.alpha = np.zeros(n)
+        self.b = np.zeros(n)
+        self.part = np.zeros(n[0] + 1)
+        self.part9 = np.zeros((n[0], 9))
+        self.part3 = np.zeros((n[0] + 1, 3))
+        self.out9 = np.zeros(9)
+        self.out4 = np.zeros(4)
+        self.out3 = np.zeros(3)
+        self.poisson = Poisson(n, self.h, theta_min=self.set.theta_min)
+        # counters
+        self.steps = 0
+        self.step_time = 0.0
+        self.stage_time = dict.fromkeys(("setup", "momentum", "projection", "extrapolation", "vof"), 0.0)
+        self.pressure_iterations = 0
+        self.clipped = 0.0
+        self.liquid_cells = 0
+        self.volume0 = 0.0
+        self._order = 0
+
+    # ------------------------------------------------------------------ set-up
+
+    def liquid_volume(self) -> float:
+        """Liquid volume, m^3."""
+        return float((self.f * self.vol).sum()) * self.grid.cell_volume
+
+    def centroid(self) -> np.ndarray:
+        """Liquid centroid (cell-centre quadrature), tank frame, m."""
+        with self._threaded():
+            vof.reconstruct(self.f, self.vol, self.nrm, self.alpha)
+        vof.moments(self.f, self.vol, self.nrm, self.lo, self.h, self.out4)
+        return self.out4[1:4] / self.out4[0]
+
+    def fill_plane(self, g_eff: np.ndarray, volume: float) -> float:
+        """Liquid below the plane normal to g_eff holding ``volume`` (m^3); velocity 0.
+        Returns the level (g_hat . r on the surface). Box cells: exact fractions; the level
+        by bisection to round-off."""
+        g = np.asarray(g_eff, float)
+        gh = g / np.linalg.norm(g)
+        corners = np.array(
+            [[self.lo[0] + a * self.grid.n[0] * self.h[0], self.lo[1] + b * self.grid.n[1] * self.h[1],
+              self.lo[2] + c * self.grid.n[2] * self.h[2]] for a in (0, 1) for b in (0, 1) for c in (0, 1)]
+        )
+        lo_l, hi_l = float((corners @ gh).min()), float((corners @ gh).max())
+        vc = self.grid.cell_volume
+        with self._threaded():
+            return self._fill_plane(gh, lo_l, hi_l, vc, volume)
+
+    def _fill_plane(self, gh: np.ndarray, lo_l: float, hi_l: float, vc: float, volume: float) -> float:
+        for _ in range(200):
+            mid = 0.5 * (lo_l + hi_l)
+            vof.fill_below_plane(self.f, self.lo, self.h, gh, mid)
+            self.f *= self.vol > 0
+            v = float((self.f * self.vol).sum()) * vc
+            if v > volume:
+                lo_l = mid
+            else:
+                hi_l = mid
+            if hi_l - lo_l < 1e-15 * max(1.0, abs(mid)):
+                break
+        vof.fill_below_plane(self.f, self.lo, self.h, gh, 0.5 * (lo_l + hi_l))
+        self.f *= self.vol > 0
+        for q in self.vel:
+            q[:] = 0.0
+        self.volume0 = self.liquid_volume()
+        return 0.5 * (lo_l + hi_l)
+
+    def set_fraction(self, f: np.ndarray) -> None:
+        """Set the VOF field directly (velocity 0)."""
+        self.f[:] = np.clip(f, 0.0, 1.0) * (self.vol > 0)
+        for q in self.vel:
+            q[:] = 0.0
+        self.volume0 = self.liquid_volume()
+
+    def equilibrate(self, state: TankState) -> None:
+        """Pressure of the liquid at rest under ``state`` (one projection of u = 0)."""
+        saved = tuple(q.copy() for q in self.vel)
+        with self._threaded():
+            self._project(1e-2, state, update_velocity=False)
+        for q, s in zip(self.vel, saved, strict=True):
+            q[:] = s
+
+    # ------------------------------------------------------------------ time stepping
+
+    def _project(self, dt: float, st: TankState, update_velocity: bool = True) -> None:
+        """Steps 1-4 of the module docstring."""
+        s = self.set
+        u, v, w = self.vel
+        clock = time.perf_counter
+        t0 = clock()
+        self.liquid_cells = vof.liquid_mask(self.f, self.vol, self.cc, self.part)
+        vof.reconstruct(self.f, self.vol, self.nrm, self.alpha)
+        for d in range(3):
+            fluid_faces(d, self.cc, self.fr[d], self.mask[d])
+        g = np.ascontiguousarray(st.g_eff, float)
+        om = np.ascontiguousarray(st.omega, float)
+        al = np.ascontiguousarray(st.alpha, float)
+        t1 = clock()
+        for d in range(3):
+            predict(d, u, v, w, self.mask[d], self.star[d], self.lo, self.h, dt, self.nu,
+                    g, om, al, s.advect)
+        t2 = clock()
+        self.poisson.assemble(self.cc, self.f, self.nrm, self.alpha, self.fr)
+        divergence_rhs(self.cc, *self.star, *self.fr, self.area, self.rho / dt, self.b)
+        tol = s.div_tol * self.rho * self.grid.cell_volume / dt**2
+        self.poisson.solve(self.b, self.p, tol, s.maxit, self.t)
+        self.pressure_iterations += self.poisson.iterations
+        if not update_velocity:
+            return
+        for d in range(3):
+            correct(d, self.vel[d], self.star[d], self.mask[d], self.p, self.cc,
+                    self.poisson.thetas[d], dt / (self.rho * self.h[d]))
+        t3 = clock()
+        for d in range(3):
+            extrapolate(d, self.vel[d], self.mask[d], self.fr[d], self.k0[d], self.k1[d], s.layers)
+        t4 = clock()
+        st_ = self.stage_time
+        st_["setup"] += t1 - t0
+        st_["momentum"] += t2 - t1
+        st_["projection"] += t3 - t2
+        st_["extrapolation"] += t4 - t3
+
+    def _advect_fraction(self, dt: float) -> None:
+        """Step 5: split geometric VOF (order rotated every step)."""
+        t0 = time.perf_counter()
+        order = [(self._order + q) % 3 for q in range(3)]
+        self._order = (self._order + 1) % 3
+        for q, d in enumerate(order):
+            if q > 0:
+                vof.reconstruct(self.f, self.vol, self.nrm, self.alpha)
+            dth = dt / self.h[d]
+            vof.sweep_fluxes(d, self.f, self.vol, self.nrm, self.alpha, self.vel[d], self.fr[d], dth, self.flux[d])
+            vof.sweep_update(d, self.f, self.flux[d], self.vel[d], self.fr[d], self.vol, self.cc, dth)
+        self.clipped += vof.clip_fraction(self.f, self.vol, self.part) * self.grid.cell_volume
+        self.stage_time["vof"] += time.perf_counter() - t0
+
+    def step(self, dt: float, state: TankState) -> None:
+        """One sub-step of length dt under the (mid-step) tank state."""
+        t0 = time.perf_counter()
+        self._project(dt, state)
+        self._advect_fraction(dt)
+        self.t += dt
+        self.steps += 1
+        self.step_time += time.perf_counter() - t0
+
+    def speeds(self) -> np.ndarray:
+        """max |u_d| over the fluid faces, per direction (m/s)."""
+        return np.array([max_speed(self.vel[d], self.mask[d], self.part) for d in range(3)])
+
+    def stable_dt(self, state: TankState) -> float:
+        """Largest sub-step allowed by the Courant, viscous and gravity-wave limits."""
+        s = self.set
+        sp = self.speeds()
+        if not np.all(np.isfinite(sp)):
+            self._raise_nonfinite()
+        rate = float(np.sum(sp / self.h))
+        dt = s.cfl / rate if rate > 0 else math.inf
+        if self.nu > 0:
+            dt = min(dt, s.viscous_number / (2.0 * self.nu * float(np.sum(1.0 / self.h**2))))
+        gm = float(np.linalg.norm(state.g_eff)) + float(np.linalg.norm(state.alpha)) * 10.0
+        if gm > 0:
+            dt = min(dt, s.gravity_number * math.sqrt(float(self.h.min()) / gm))
+        return dt
+
+    def _raise_nonfinite(self) -> None:
+        for d, q in enumerate(self.vel):
+            bad = np.argwhere(~np.isfinite(q))
+            if bad.size:
+                idx = tuple(int(x) for x in bad[0])
+                pos = self.lo + (np.array(idx) + 0.5) * self.h
+                pos[d] -= 0.5 * self.h[d]
+                raise NumericalError(
+                    f"non-finite velocity component {'uvw'[d]} at face {idx} "
+                    f"(r = {np.round(pos, 3).tolist()} m)",
+                    self.t,
+                    "reduce slosh.cfl or run.exchange_step; check the tank motion for spikes",
+                )
+        raise NumericalError("non-finite velocity", self.t, "reduce slosh.cfl")
+
+    def threads(self) -> int:
+        """Numba threads for this grid: parallel kernels only pay off on large grids (a
+        parallel launch costs 10-300 us, more on a loaded machine)."""
+        if self.set.threads > 0:
+            return min(self.set.threads, numba.config.NUMBA_NUM_THREADS)
+        return numba.config.NUMBA_NUM_THREADS if self.grid.cells >= self.set.parallel_cells else 1
+
+    def advance(self, motion: TankMotion) -> None:
+        """Advance over the exchange step ``motion`` (t0 .. t0 + dt) in adaptive sub-steps."""
+        with self._threaded():
+            self._advance(motion)
+
+    @contextmanager
+    def _threaded(self) -> Iterator[None]:
+        before = numba.get_num_threads()
+        numba.set_num_threads(self.threads())
+        try:
+            yield
+        finally:
+            numba.set_num_threads(before)
+
+    def _advance(self, motion: TankMotion) -> None:
+        t_end = motion.t0 + motion.dt
+        self.t = motion.t0
+        done = 0
+        while t_end - self.t > 1e-12 * max(1.0, abs(t_end)):
+            remaining = t_end - self.t
+            dtmax = min(self.stable_dt(motion.at(self.t)), self.stable_dt(motion.at(t_end)))
+            nsub = max(1, math.ceil(remaining / dtmax - 1e-9))
+            if done + nsub > self.set.max_substeps:
+                sp = self.speeds()
+                d = int(np.argmax(sp / self.h))
+                idx = np.unravel_index(
+                    int(np.argmax(np.abs(self.vel[d]) * self.mask[d])), self.vel[d].shape
+                )
+                raise NumericalError(
+                    f"CFL runaway: the time step fell to {dtmax:.3g} s (max |{'uvw'[d]}| = "
+                    f"{sp[d]:.3g} m/s at face {tuple(int(x) for x in idx)})",
+                    self.t,
+                    "the flow is blowing up; reduce run.exchange_step or slosh.cfl, or refine",
+                )
+            dt = remaining / nsub
+            self.step(dt, motion.at(self.t + 0.5 * dt))
+            done += 1
+        self.t = t_end
+        if not np.isfinite(self.f).all():
+            raise NumericalError("non-finite volume fraction", self.t, "reduce slosh.cfl")
+
+    # ------------------------------------------------------------------ outputs
+
+    def momentum(self) -> np.ndarray:
+        """Liquid momentum in the tank frame, int rho u dV, kg m/s."""
+        with self._threaded():
+            _loads.momentum(*self.vel, self.f, self.vol, self.part3, self.out3)
+        return self.out3 * self.rho * self.grid.cell_volume
+
+    def loads(self, state: TankState) -> Loads:
+        """Wall-pressure + shear force and moment about O (eqs. 24-25), liquid centroid."""
+        g = np.ascontiguousarray(state.g_eff, float)
+        om = np.ascontiguousarray(state.omega, float)
+        al = np.ascontiguousarray(state.alpha, float)
+        with self._threaded():
+            _loads.wall_loads(self.f, self.cc, self.p, *self.vel, self.vol, *self.fr, self.lo,
+                              self.h, self.rho, self.mu, g, om, al, self.part9, self.out9)
+        c = self.centroid()
+        vol = self.liquid_volume()
+        extra = {
+            "liquid_volume": vol,
+            "shear_x": float(self.out9[6]),
+            "shear_y": float(self.out9[7]),
+            "shear_z": float(self.out9[8]),
+        }
+        return Loads(self.out9[0:3].copy(), self.out9[3:6].copy(), c, extra)
+
+    def momentum_balance(self, state: TankState, p_start: np.ndarray, dt: float) -> np.ndarray:
+        """Force on the tank from the liquid's momentum balance over an exchange step:
+        m (g_eff - alpha x c - omega x (omega x c)) - 2 omega x P - (P_end - P_start)/dt."""
+        m = self.rho * self.liquid_volume()
+        c = self.centroid()
+        P = self.momentum()
+        om, al = state.omega, state.alpha
+        return (
+            m * (state.g_eff - np.cross(al, c) - np.cross(om, np.cross(om, c)))
+            - 2.0 * np.cross(om, P)
+            - (P - p_start) / dt
+        )
+
+    def diagnostics(self) -> dict[str, float]:
+        """Summary figures (see the model's diagnostics)."""
+        vol = self.liquid_volume()
+        drift = (vol - self.volume0) / self.volume0 if self.volume0 > 0 else 0.0
+        cells = self.grid.cells
+        return {
+            "cells": float(cells),
+            "liquid_cells": float(self.liquid_cells),
+            "time_steps": float(self.steps),
+            "liquid_volume_drift_rel": float(drift),
+            "us_per_cell_step": 1e6 * self.step_time / max(1, self.steps * cells),
+            "pressure_iterations_mean": self.pressure_iterations / max(1, self.steps),
+            "clipped_volume_rel": self.clipped / self.volume0 if self.volume0 > 0 else 0.0,
+        }
+
+    # ------------------------------------------------------------------ checkpoints
+
+    def checkpoint(self) -> dict:
+        """A copy of the state."""
+        return {
+            "vel": tuple(q.copy() for q in self.vel),
+            "f": self.f.copy(),
+            "p": self.p.copy(),
+            "t": self.t,
+            "steps": self.steps,
+            "order": self._order,
+            "clipped": self.clipped,
+            "volume0": self.volume0,
+        }
+
+    def restore(self, saved: dict) -> None:
+        """Return to a state from :meth:`checkpoint`."""
+        for q, s in zip(self.vel, saved["vel"], strict=True):
+            q[:] = s
+        self.f[:] = saved["f"]
+        self.p[:] = saved["p"]
+        self.t = saved["t"]
+        self.steps = saved["steps"]
+        self._order = saved["order"]
+        self.clipped = saved["clipped"]
+        self.volume0 = saved["volume0"]

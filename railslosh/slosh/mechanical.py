@@ -1,0 +1,236 @@
+"""Mechanical analogue (``slosh.model = "mechanical"``): spring-mass oscillators from the
+linear modes of the actual tank (:mod:`railslosh.slosh.modal`) plus the frozen liquid.
+
+Per direction e (x: longitudinal, y: transverse) and mode n the oscillator displacement d_n
+(relative to the tank) obeys
+
+    d_n'' + 2 zeta_n omega_n d_n' + omega_n^2 d_n = e . g_eff(t),   omega_n^2 = lam_n g_eff,z(t)
+
+(the linear free-surface modes forced by the tank's effective gravity, g_eff = g_tank - a_O;
+its z component modulates the stiffness). The loads are those of the frozen liquid at rest
+(``rigid_loads(frozen, state)``: exact total mass, centroid, static moment and rigid inertia)
+plus, for every oscillator of mass m_n at p_n (height z_n, lateral offset),
+
+    dF = -m_n d_n'' e,   dM = m_n [d_n e x g_eff - (p_n x e) d_n'']
+
+(the liquid's momentum and angular momentum of linear potential flow, derivation in
+docs/slosh-models.md). Per direction this is the Abramson (1966) / Ibrahim (2005) spring-mass
+model with fixed mass m - sum m_n; both directions share the one frozen body, so no negative
+fixed mass arises when sum m_x + sum m_y > m. A static correction adds the quasi-static tilt
+moment of the modes left out, rho (e.g_eff / g_eff,z) (I_S - sum m_n/(rho lam_n)) e x g_eff, so that
+a steady deceleration gives the linear-theory moment exactly.
+
+Damping: the laminar wall boundary layers of each mode (Case & Parkinson 1957; Miles 1967),
+zeta_n = 1/2 sqrt(nu / (2 omega_n)) int_wall |grad_t phi_n|^2 dS / int_V |grad phi_n|^2 dV
+(``Mode.damping_ratio``), nu = viscosity / density, so zeta ~ sqrt(nu).
+
+Not modelled: excitation of the modes by the tank's angular acceleration (pitch, roll; the
+frozen body carries the rigid part of it), nonlinear (large-amplitude) slosh.
+
+Integration: exact solution of each damped oscillator over sub-steps with the forcing linear
+in time (TankMotion interpolates linearly) and omega frozen at the sub-step midpoint.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from scipy.linalg import expm
+
+from .base import Loads, RigidBody, SloshModel, TankMotion, TankState, register, rigid_loads
+from .modal import ModalResult, compute_modes
+from .rigid import frozen_liquid
+
+
+@register
+class MechanicalModel(SloshModel):
+    """Spring-mass analogue of the first N linear sloshing modes in x and in y.
+
+    Build it with :meth:`from_config` (or :meth:`from_scenario`); ``modal`` is a
+    :class:`ModalResult` of the same tank, fill and density; ``kinematic_viscosity`` in m^2/s
+    (None or ``damping=False``: undamped); ``n_modes`` per direction (<= those in ``modal``).
+    """
+
+    name = "mechanical"
+    exchanges = True
+
+    def __init__(
+        self,
+        frozen: RigidBody,
+        modal: ModalResult,
+        kinematic_viscosity: float | None = None,
+        n_modes: int | None = None,
+        damping: bool = True,
+        static_correction: bool = True,
+    ) -> None:
+        super().__init__(frozen)
+        self.modal = modal
+        axis, mass, lam, pos, zeta = [], [], [], [], []
+        corr = np.zeros(3)
+        for d, name in ((0, "longitudinal"), (1, "transverse")):
+            modes = modal.modes(name)[: n_modes if n_modes is not None else None]
+            for md in modes:
+                axis.append(d)
+                mass.append(md.modal_mass_kg)
+                lam.append(md.lam)
+                p = np.array(frozen.centroid, float)
+                p[2] = md.z_m
+                p[1 - d] = md.offset_m
+                pos.append(p)
+                nu = kinematic_viscosity if (damping and kinematic_viscosity) else 0.0
+                zeta.append(md.damping_ratio(nu) if nu > 0 else 0.0)
+            if static_correction and name in modal.surface_moment:
+                rest = modal.surface_moment[name] - sum(
+                    md.modal_mass_kg / (modal.density * md.lam) for md in modes
+                )
+                corr[d] = modal.density * max(rest, 0.0)
+        self.axis = np.array(axis, dtype=int)
+        self.m = np.array(mass, float)
+        self.lam = np.array(lam, float)
+        self.pos = np.array(pos, float).reshape(-1, 3)
+        self.zeta = np.array(zeta, float)
+        self.e = np.eye(3)[self.axis] if self.axis.size else np.zeros((0, 3))
+        self.pxe = np.cross(self.pos, self.e) if self.axis.size else np.zeros((0, 3))
+        self.static_corr = corr  # kg m: residual first-moment per unit tilt, x and y
+        self.d = np.zeros(self.m.size)
+        self.v = np.zeros(self.m.size)
+        self.t = 0.0
+        self._last = rigid_loads(frozen, TankState.at_rest(modal.gravity))
+
+    # ------------------------------------------------------------------ construction
+
+    @classmethod
+    def from_config(
+        cls,
+        tank,
+        liquid_cfg,
+        slosh_cfg,
+        gravity: float = 9.81,
+        modal: ModalResult | None = None,
+        **modal_kw: Any,
+    ) -> MechanicalModel:
+        """From a TankShape, a LiquidConfig (fill, density, viscosity) and a SloshConfig
+        (modes); ``modal_kw`` go to :func:`compute_modes` (resolution, cells, ...)."""
+        n = int(slosh_cfg.modes)
+        if modal is None:
+            modal = compute_modes(tank, liquid_cfg.fill, liquid_cfg.density, gravity, n_modes=n,
+                                  **modal_kw)
+        frozen = frozen_liquid(tank, liquid_cfg.fill, liquid_cfg.density)
+        return cls(frozen, modal, liquid_cfg.viscosity / liquid_cfg.density, n)
+
+    @classmethod
+    def from_scenario(cls, scenario, tank) -> MechanicalModel:
+        """The model of ``scenario`` (liquid, slosh.modes, run.gravity) in ``tank``."""
+        return cls.from_config(tank, scenario.liquid, scenario.slosh, scenario.run.gravity)
+
+    # ------------------------------------------------------------------ dynamics
+
+    def _omega2(self, state: TankState) -> np.ndarray:
+        return self.lam * max(float(state.g_eff[2]), 0.0)
+
+    def _forcing(self, state: TankState) -> np.ndarray:
+        return self.e @ state.g_eff
+
+    def initialize(self, state: TankState, t0: float = 0.0) -> Loads:
+        """Oscillators at their static deflection under ``state`` (surface normal to g_eff)."""
+        w2 = self._omega2(state)
+        f = self._forcing(state)
+        self.d = np.where(w2 > 0, f / np.where(w2 > 0, w2, 1.0), 0.0)
+        self.v = np.zeros_like(self.d)
+        self.t = t0
+        self._last = self._loads(state)
+        return self._last
+
+    def advance(self, motion: TankMotion) -> Loads:
+        if motion.dt > 0 and self.m.size:
+            w2max = float(np.max(self.lam)) * max(
+                float(motion.start.g_eff[2]), float(motion.end.g_eff[2]), 1e-12
+            )
+            nsub = max(1, math.ceil(motion.dt * math.sqrt(w2max) / (2 * math.pi) * 16))
+            h = motion.dt / nsub
+            for k in range(nsub):
+                t0 = motion.t0 + k * h
+                s0, s1 = motion.at(t0), motion.at(t0 + h)
+                w2 = self._omega2(motion.at(t0 + 0.5 * h))
+                self._step(h, w2, self._forcing(s0), self._forcing(s1))
+        self.t = motion.t0 + motion.dt
+        self._last = self._loads(motion.end)
+        return self._last
+
+    def _step(self, h: float, w2: np.ndarray, f0: np.ndarray, f1: np.ndarray) -> None:
+        """Exact step of d'' + 2 zeta w d' + w^2 d = f0 + (f1 - f0) tau / h over [0, h]."""
+        w = np.sqrt(w2)
+        slope = (f1 - f0) / h
+        safe = np.where(w2 > 0, w2, 1.0)
+        B = np.where(w2 > 0, slope / safe, 0.0)
+        A = np.where(w2 > 0, (f0 - 2 * self.zeta * w * B) / safe, 0.0)
+        u0, up0 = self.d - A, self.v - B
+        u1, up1 = np.empty_like(u0), np.empty_like(u0)
+        under = (self.zeta < 1.0) & (w2 > 0)
+        if np.any(under):
+            z, ww = self.zeta[under], w[under]
+            wd = ww * np.sqrt(1 - z * z)
+            ex = np.exp(-z * ww * h)
+            c, s = np.cos(wd * h), np.sin(wd * h)
+            a, b = u0[under], up0[under]
+            u1[under] = ex * ((c + z * ww / wd * s) * a + s / wd * b)
+            up1[under] = ex * (-ww * ww / wd * s * a + (c - z * ww / wd * s) * b)
+        for i in np.nonzero(~under)[0]:  # over-damped, or no restoring force
+            Ai = np.array([[0.0, 1.0], [-w2[i], -2 * self.zeta[i] * w[i]]])
+            if w2[i] > 0:
+                u1[i], up1[i] = expm(Ai * h) @ np.array([u0[i], up0[i]])
+            else:  # free drift under the forcing (no gravity along z)
+                u1[i] = self.d[i] + self.v[i] * h + (0.5 * f0[i] + slope[i] * h / 6) * h * h
+                up1[i] = self.v[i] + (f0[i] + 0.5 * slope[i] * h) * h
+                continue
+        d_new = np.where(w2 > 0, u1 + A + B * h, u1)
+        v_new = np.where(w2 > 0, up1 + B, up1)
+        self.d, self.v = d_new, v_new
+
+    def accelerations(self, state: TankState) -> np.ndarray:
+        """d_n'' of the oscillators under ``state``, m/s^2."""
+        w2 = self._omega2(state)
+        return self._forcing(state) - 2 * self.zeta * np.sqrt(w2) * self.v - w2 * self.d
+
+    def _loads(self, state: TankState) -> Loads:
+        base = rigid_loads(self.frozen, state)
+        force, moment = base.force.copy(), base.moment.copy()
+        g = np.asarray(state.g_eff, float)
+        if self.m.size:
+            acc = self.accelerations(state)
+            force -= (self.m * acc) @ self.e
+            moment += (self.m * self.d) @ np.cross(self.e, g) - (self.m * acc) @ self.pxe
+        first = (self.m * self.d) @ self.e if self.m.size else np.zeros(3)
+        gz = float(g[2])
+        if gz > 0 and np.any(self.static_corr):
+            res = self.static_corr * g / gz
+            res[2] = 0.0
+            moment += np.cross(res, g)
+            first = first + res
+        mass = self.frozen.mass
+        centroid = self.frozen.centroid + first / mass if mass > 0 else base.centroid
+        extra = {f"d_{'xy'[a]}{i + 1}": float(v) for i, (a, v) in enumerate(
+            zip(self.axis, self.d, strict=True))}
+        return Loads(force, moment, centroid, extra)
+
+    # ------------------------------------------------------------------ bookkeeping
+
+    def checkpoint(self) -> Any:
+        return (self.t, self.d.copy(), self.v.copy())
+
+    def restore(self, saved: Any) -> None:
+        self.t, d, v = saved
+        self.d, self.v = d.copy(), v.copy()
+
+    def diagnostics(self) -> dict[str, float]:
+        out: dict[str, float] = {}
+        counts = {0: 0, 1: 0}
+        for a, m, lam, z in zip(self.axis, self.m, self.lam, self.zeta, strict=True):
+            counts[a] += 1
+            key = f"{'xy'[a]}{counts[a]}"
+            out[f"f_{key}_hz"] = math.sqrt(lam * self.modal.gravity) / (2 * math.pi)
+            out[f"m_{key}_kg"] = float(m)
+            out[f"zeta_{key}"] = float(z)
+        return out

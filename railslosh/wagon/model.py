@@ -1,0 +1,233 @@
+"""The 22-coordinate wagon: car body, two bogies, four wheelsets (model-notes items 1-10).
+
+Equations of motion from the energy method with small-angle kinematics:
+
+    M q'' = Q_g - (K + K_g) q - C q' + Q_contact(q) + Q_creep(q, q') + Q_brake(t, q') + Q_ext
+
+M is constant (rigid bodies, including the frozen liquid, through the velocity maps of their
+centres of mass and angular velocities), K and C come from the suspension elements
+(``suspension.py``), Q_g - K_g q is gravity with the quadratic pendulum term of every
+car-body-fixed mass below or above the tank axis. Q_ext carries the liquid's slosh remainder
+(``coupling.py``). The car body pitches and rolls about its pivot point P at ``pivot_z``
+below the tank origin O; P moves with the common longitudinal coordinate x.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import brake, contact, suspension
+from . import layout as L
+
+
+@dataclass(frozen=True)
+class Cargo:
+    """A rigid mass fixed to the car body: kg, centroid in the tank frame (m), inertia about it."""
+
+    mass: float
+    centroid: np.ndarray
+    inertia: np.ndarray
+
+
+def _carbody_maps(c: np.ndarray, pivot_z: float) -> tuple[np.ndarray, np.ndarray]:
+    """Velocity map A (3, N) of a car-body point c and angular-velocity map B (3, N)."""
+    d = np.asarray(c, float) - np.array([0.0, 0.0, pivot_z])
+    A = np.zeros((3, L.N_DOF))
+    A[0, L.X], A[0, L.THC] = 1.0, d[2]
+    A[1, L.PHC] = -d[2]
+    A[2, L.ZC], A[2, L.PHC], A[2, L.THC] = 1.0, d[1], -d[0]
+    B = np.zeros((3, L.N_DOF))
+    B[0, L.PHC] = 1.0
+    B[1, L.THC] = 1.0
+    return A, B
+
+
+class WagonModel:
+    """Right-hand side, Jacobian, equilibrium and energy of the wagon (arrays in, arrays out)."""
+
+    def __init__(self, wagon, contact_cfg, brake_cfg, gravity: float, cargo: Cargo | None = None,
+                 creep_coefficient: float | None = None) -> None:
+        self.p, self.cc, self.bc, self.g = wagon, contact_cfg, brake_cfg, gravity
+        self.cargo = cargo or Cargo(0.0, np.zeros(3), np.zeros((3, 3)))
+        p = wagon
+        self.K, self.C = suspension.matrices(p)
+        self.M, self.Qg, self.Kg = self._mass_and_gravity()
+        self.Minv = np.linalg.inv(self.M)
+        self.total_mass = p.M_c + 2 * p.M_b + 4 * p.M_w + self.cargo.mass
+        self.static_wheel_load = self.total_mass * gravity / 8.0
+        cf = contact_cfg.creep_coefficient
+        if creep_coefficient is not None:
+            cf = creep_coefficient
+        if cf is None:
+            cf = contact.creep_coefficient(
+                self.static_wheel_load, p.r_w, contact_cfg.wheel_transverse_radius,
+                contact_cfg.rail_head_radius, contact_cfg.young_modulus, contact_cfg.poisson_ratio)
+        self.f_creep = float(cf)
+        self.Ktot = self.K + self.Kg
+        self.ext = np.zeros(L.N_DOF)  # generalised slosh remainder, set by the coupling
+
+    # ------------------------------------------------------------------ assembly
+    def _mass_and_gravity(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        p, g = self.p, self.g
+        M = np.zeros((L.N_DOF, L.N_DOF))
+        Qg = np.zeros(L.N_DOF)
+        Kg = np.zeros((L.N_DOF, L.N_DOF))
+        bodies = [
+            (p.M_c, np.array([0.0, 0.0, p.carbody_cg_z]), np.diag([p.J_cx, p.J_cy, 0.0])),
+            (self.cargo.mass, np.asarray(self.cargo.centroid, float), np.asarray(self.cargo.inertia, float)),
+        ]
+        for m, c, J in bodies:
+            if m == 0.0:
+                continue
+            A, B = _carbody_maps(c, p.pivot_z)
+            M += m * A.T @ A + B.T @ J @ B
+            # V = -m g (z_c - theta c_x + phi c_y - (theta^2 + phi^2) c_z / 2)
+            Qg[L.ZC] += m * g
+            Qg[L.THC] += -m * g * c[0]
+            Qg[L.PHC] += m * g * c[1]
+            Kg[L.THC, L.THC] += m * g * c[2]
+            Kg[L.PHC, L.PHC] += m * g * c[2]
+        for i in range(2):
+            z, th, ph = L.bogie(i)
+            M[L.X, L.X] += p.M_b
+            M[z, z] += p.M_b
+            M[th, th] += p.J_by
+            M[ph, ph] += p.J_bx
+            Qg[z] += p.M_b * g
+        for j in range(4):
+            z, ph, be = L.wheelset(j)
+            M[L.X, L.X] += p.M_w
+            M[z, z] += p.M_w
+            M[ph, ph] += p.J_wx
+            M[be, be] += p.J_wy
+            Qg[z] += p.M_w * g
+        return M, Qg, Kg
+
+    # ------------------------------------------------------------------ pieces
+    def deflections(self, q: np.ndarray) -> np.ndarray:
+        """Contact compressions (4 wheelsets, [left, right]), m."""
+        zw, phw = q[L.Z_W], q[L.PHI_W]
+        return np.stack([zw - self.p.l_p * phw, zw + self.p.l_p * phw], axis=1)
+
+    def wheel_loads(self, q: np.ndarray) -> np.ndarray:
+        """Vertical contact force of the 8 wheels (order: ws1 L, ws1 R, ws2 L, ...), N."""
+        return contact.hertz_force(self.deflections(q), self.p.C_H).ravel()
+
+    def creep(self, v: np.ndarray, loads: np.ndarray):
+        """Creep force per wheel (4, 2), N, with dF/dxi, dxi/dv and dxi/d(r w)."""
+        cc = self.cc
+        xi, dxi_dw, dxi_dv = contact.creepage(v[L.X], self.p.r_w * v[L.BETA_W], cc.creep_regularization_speed)
+        xi2 = np.repeat(xi[:, None], 2, axis=1)
+        F, dF = contact.creep_force(xi2, self.f_creep, cc.creep_law, cc.friction_coefficient * loads.reshape(4, 2))
+        return F, dF, dxi_dv, dxi_dw
+
+    def brake_torque(self, t: float, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Applied brake torque per wheelset (4,), N m, and d/d(beta_dot)."""
+        b = self.bc
+        cmd = brake.commanded_torque(t, b.torque_max, b.torque_per, b.ramp_time, b.application_time)
+        return brake.friction_torque(cmd, v[L.BETA_W], b.hold_speed)
+
+    def forces(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """Generalised forces Q(t, q, q') including the external slosh remainder ``self.ext``."""
+        p = self.p
+        Q = self.Qg - self.Ktot @ q - self.C @ v + self.ext
+        P = contact.hertz_force(self.deflections(q), p.C_H)
+        Q[L.Z_W] -= P[:, 0] + P[:, 1]
+        Q[L.PHI_W] -= p.l_p * (P[:, 1] - P[:, 0])
+        F, _, _, _ = self.creep(v, P.ravel())
+        Q[L.X] += F.sum()
+        Tb, _ = self.brake_torque(t, v)
+        Q[L.BETA_W] -= p.r_w * F.sum(axis=1) + Tb
+        return Q
+
+    def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
+        """State derivative of y = [q, q'] (44,)."""
+        n = L.N_DOF
+        q, v = y[:n], y[n:]
+        out = np.empty_like(y)
+        out[:n] = v
+        out[n:] = self.Minv @ self.forces(t, q, v)
+        return out
+
+    def force_jacobians(self, t: float, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """dQ/dq and dQ/dq' (the saturating law's load dependence is left out)."""
+        p = self.p
+        Jq = -self.Ktot.copy()
+        Jv = -self.C.copy()
+        k = contact.hertz_stiffness(self.deflections(q), p.C_H)
+        kl, kr = k[:, 0], k[:, 1]
+        zw, phw = L.Z_W, L.PHI_W
+        Jq[zw, zw] -= kl + kr
+        Jq[zw, phw] -= p.l_p * (kr - kl)
+        Jq[phw, zw] -= p.l_p * (kr - kl)
+        Jq[phw, phw] -= p.l_p ** 2 * (kl + kr)
+        P = contact.hertz_force(self.deflections(q), p.C_H)
+        _, dF, dxi_dv, dxi_dw = self.creep(v, P.ravel())
+        dFs = dF.sum(axis=1)  # per wheelset
+        dQx_dv = (dFs * dxi_dv).sum()
+        dQx_db = dFs * dxi_dw * p.r_w
+        Jv[L.X, L.X] += dQx_dv
+        Jv[L.X, L.BETA_W] += dQx_db
+        Jv[L.BETA_W, L.X] -= p.r_w * dFs * dxi_dv
+        _, dTb = self.brake_torque(t, v)
+        Jv[L.BETA_W, L.BETA_W] -= p.r_w * dQx_db + dTb
+        return Jq, Jv
+
+    def jac(self, t: float, y: np.ndarray) -> np.ndarray:
+        """Jacobian of ``rhs`` (44, 44)."""
+        n = L.N_DOF
+        Jq, Jv = self.force_jacobians(t, y[:n], y[n:])
+        J = np.zeros((2 * n, 2 * n))
+        J[:n, n:] = np.eye(n)
+        J[n:, :n] = self.Minv @ Jq
+        J[n:, n:] = self.Minv @ Jv
+        return J
+
+    # ------------------------------------------------------------------ statics
+    def equilibrium(self, tol: float = 1e-12) -> np.ndarray:
+        """Static equilibrium q (brakes off, at rest): Newton on the vertical coordinates."""
+        idx = L.VERTICAL
+        N0 = self.static_wheel_load
+        kh = 1.5 * self.p.C_H ** (2.0 / 3.0) * N0 ** (1.0 / 3.0)
+        Klin = self.Ktot.copy()
+        zw, phw = L.Z_W, L.PHI_W
+        Klin[zw, zw] += 2 * kh
+        Klin[phw, phw] += 2 * kh * self.p.l_p ** 2
+        d0 = (N0 / self.p.C_H) ** (2.0 / 3.0)
+        rhs = self.Qg.copy()
+        rhs[zw] += 2 * kh * d0 - 2 * N0  # linearised about delta0: P ~ N0 + kh (delta - d0)
+        q = np.zeros(L.N_DOF)
+        q[idx] = np.linalg.solve(Klin[np.ix_(idx, idx)], rhs[idx])
+        zero = np.zeros(L.N_DOF)
+        scale = self.total_mass * self.g
+        for _ in range(100):
+            R = self.forces(-1.0, q, zero)[idx]
+            if np.max(np.abs(R)) < tol * scale:
+                return q
+            Jq, _ = self.force_jacobians(-1.0, q, zero)
+            dq = np.linalg.solve(Jq[np.ix_(idx, idx)], -R)
+            step = 1.0
+            while step > 1e-4:
+                trial = q.copy()
+                trial[idx] += step * dq
+                if np.max(np.abs(self.forces(-1.0, trial, zero)[idx])) < np.max(np.abs(R)):
+                    break
+                step *= 0.5
+            q = trial
+        raise RuntimeError("static equilibrium did not converge in 100 Newton steps")
+
+    def stiffness_at(self, q: np.ndarray) -> np.ndarray:
+        """Linearised stiffness -dQ/dq at q (N/m ...)."""
+        Jq, _ = self.force_jacobians(-1.0, q, np.zeros(L.N_DOF))
+        return -Jq
+
+    def energy(self, y: np.ndarray) -> float:
+        """Kinetic + suspension + contact + gravity energy, J (conserved without dissipation)."""
+        n = L.N_DOF
+        q, v = y[:n], y[n:]
+        T = 0.5 * v @ self.M @ v
+        V = 0.5 * q @ self.Ktot @ q - self.Qg @ q
+        V += contact.hertz_energy(self.deflections(q), self.p.C_H).sum()
+        return float(T + V)

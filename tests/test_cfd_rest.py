@@ -1,0 +1,77 @@
+"""CFD model: exact limits at rest and in symmetric straight braking (box tank)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from railslosh.errors import NumericalError
+from railslosh.slosh.base import TankMotion, TankState, registry
+from railslosh.slosh.cfd import CFDModel, box_grid
+
+G = 9.81
+
+
+def _model(n: tuple[int, int, int], fill: float, mu: float = 1e-3) -> CFDModel:
+    return CFDModel(box_grid(2.0, 0.8, 0.8, n=n), fill, 1000.0, mu, G)
+
+
+@pytest.mark.parametrize("fill", [0.3, 0.55])
+def test_rest_ten_seconds(fill: float) -> None:
+    m = _model((8, 4, 8), fill)
+    st = TankState.at_rest(G)
+    m.initialize(st)
+    dt = 0.01
+    for i in range(1000):
+        loads = m.advance(TankMotion(i * dt, dt, st, st))
+    umax = m.solver.speeds().max()
+    weight = m.mass * G
+    assert umax < 1e-4
+    assert abs(loads.force[2] / weight - 1) < 2e-3
+    assert np.abs(loads.force[:2]).max() < 1e-6 * weight
+    assert np.abs(loads.moment).max() < 1e-6 * weight
+    d = m.diagnostics()
+    assert abs(d["liquid_volume_drift_rel"]) < 1e-8
+    assert d["time_steps"] >= 1000 and d["cells"] == 256
+    np.testing.assert_allclose(loads.centroid, m.frozen.centroid, atol=1e-9)
+
+
+def test_symmetric_braking_has_no_lateral_load() -> None:
+    m = _model((10, 6, 6), 0.5)
+    st0 = TankState.at_rest(G)
+    m.initialize(st0)
+    dt = 0.02
+
+    def st(t: float) -> TankState:
+        a = 0.7 * min(t / 1.0, 1.0)
+        return TankState(np.array([a, 0.0, G]), np.zeros(3), np.zeros(3))
+
+    worst = 0.0
+    for i in range(150):
+        loads = m.advance(TankMotion(i * dt, dt, st(i * dt), st((i + 1) * dt)))
+        ratio = max(abs(loads.force[1]), abs(loads.moment[0]), abs(loads.moment[2]))
+        worst = max(worst, ratio / abs(loads.force[0]))
+    assert worst < 1e-6
+    assert loads.force[0] > 0.0  # braking: the liquid pushes the tank forward
+
+
+def test_registered_and_checkpoint_restore() -> None:
+    assert registry()["cfd"] is CFDModel
+    m = _model((8, 2, 6), 0.4)
+    st0 = TankState.at_rest(G)
+    m.initialize(st0)
+    st1 = TankState(np.array([1.0, 0.0, G]), np.zeros(3), np.zeros(3))
+    saved = m.checkpoint()
+    a = [m.advance(TankMotion(0.05 * i, 0.05, st1, st1)).force.copy() for i in range(5)]
+    m.restore(saved)
+    b = [m.advance(TankMotion(0.05 * i, 0.05, st1, st1)).force.copy() for i in range(5)]
+    np.testing.assert_array_equal(np.array(a), np.array(b))
+
+
+def test_runaway_raises_numerical_error() -> None:
+    m = _model((8, 2, 6), 0.4)
+    m.initialize(TankState.at_rest(G))
+    m.solver.vel[0][3, 0, 5] = np.nan
+    with pytest.raises(NumericalError, match="non-finite"):
+        st = TankState.at_rest(G)
+        m.advance(TankMotion(0.0, 0.01, st, st))

@@ -1,0 +1,176 @@
+"""Wagon model: statics, linearised frequencies, energy, contact and brake laws."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.linalg import eigh
+
+from railslosh.integrators import SCHEMES, make_solver
+from railslosh.scenario import Scenario, scenario_from_dict
+from railslosh.wagon import contact
+from railslosh.wagon import layout as L
+from railslosh.wagon.model import Cargo, WagonModel
+
+G = 9.81
+R, LEN = 1.285, 12.5
+
+
+def half_cylinder_cargo(rho=1000.0):
+    """Half-full flat-headed cylinder, by hand: m = rho pi R^2 L / 2, centroid 4R/(3 pi) below
+    the axis, inertia about the centroid (half disc: R^2/4 about its diameter)."""
+    m = rho * math.pi * R**2 * LEN / 2
+    cz = 4 * R / (3 * math.pi)
+    Jxx = m * (R**2 / 2 - cz**2)          # polar moment of a half disc about its centroid
+    Jyy = m * (LEN**2 / 12 + R**2 / 4 - cz**2)
+    Jzz = m * (LEN**2 / 12 + R**2 / 4)
+    return Cargo(m, np.array([0.0, 0.0, cz]), np.diag([Jxx, Jyy, Jzz]))
+
+
+def wagon(cargo=None, **over):
+    sc = scenario_from_dict(over)
+    return sc, WagonModel(sc.wagon, sc.contact, sc.brake, G, cargo)
+
+
+@pytest.mark.parametrize("cargo", [None, half_cylinder_cargo()])
+def test_static_equilibrium_loads(cargo):
+    sc, w = wagon(cargo)
+    q = w.equilibrium()
+    P = w.wheel_loads(q)
+    weight = w.total_mass * G
+    assert abs(P.sum() / weight - 1) < 1e-6
+    assert np.allclose(P, weight / 8, rtol=1e-9)
+    # nothing moves at rest with the brakes off
+    y = np.concatenate([q, np.zeros(L.N_DOF)])
+    assert np.max(np.abs(w.rhs(0.0, y)[L.N_DOF:])) < 1e-7
+
+
+def test_at_rest_nothing_moves():
+    sc, w = wagon(half_cylinder_cargo(), brake={"torque_max": 0.0})
+    q = w.equilibrium()
+    y0 = np.concatenate([q, np.zeros(L.N_DOF)])
+    s = make_solver("radau", w.rhs, 0.0, y0, 2.0, w.jac, 1e-8, 1e-12)
+    while s.status == "running":
+        s.step()
+    assert np.max(np.abs(s.y - y0)) < 1e-10
+
+
+def _sub_eig(w, q, idx):
+    K = w.stiffness_at(q)[np.ix_(idx, idx)]
+    M = w.M[np.ix_(idx, idx)]
+    return np.sqrt(eigh(K, M, eigvals_only=True)) / (2 * math.pi)
+
+
+def test_carbody_frequencies_on_secondary_empty():
+    """Car body on the secondary suspension, bogies held: hand-derived bounce, pitch, roll."""
+    sc, w = wagon()
+    p = sc.wagon
+    q = w.equilibrium()
+    f = np.sort(_sub_eig(w, q, [L.ZC, L.THC, L.PHC]))
+    hand = np.sort([math.sqrt(4 * p.k_s / p.M_c), math.sqrt(4 * p.k_s * p.l_c**2 / p.J_cy),
+                    math.sqrt(4 * p.k_s * p.l_s**2 / p.J_cx)]) / (2 * math.pi)
+    assert np.allclose(f, hand, rtol=1e-3)
+
+
+def test_carbody_pitch_with_rigid_cargo():
+    """Half-full rigid cargo, x held: J = J_cy + m (L^2/12 + R^2/4), gravity adds m g c_z."""
+    cargo = half_cylinder_cargo()
+    sc, w = wagon(cargo)
+    p = sc.wagon
+    q = w.equilibrium()
+    f = _sub_eig(w, q, [L.THC])[0]
+    J = p.J_cy + cargo.mass * (LEN**2 / 12 + R**2 / 4)
+    hand = math.sqrt((4 * p.k_s * p.l_c**2 + cargo.mass * G * cargo.centroid[2]) / J) / (2 * math.pi)
+    assert abs(f / hand - 1) < 1e-3
+
+
+def test_full_system_bounce_and_pitch_near_decoupled_limit():
+    """Whole linearised wagon: the car-body bounce and pitch modes lie within 1 % of the
+    decoupled hand values (the primary and Hertz stiffnesses are ~150x the secondary)."""
+    sc, w = wagon()
+    p = sc.wagon
+    q = w.equilibrium()
+    f = _sub_eig(w, q, list(L.VERTICAL))
+    for hand in (math.sqrt(4 * p.k_s / p.M_c), math.sqrt(4 * p.k_s * p.l_c**2 / p.J_cy)):
+        hand /= 2 * math.pi
+        assert np.min(np.abs(f / hand - 1)) < 0.01
+
+
+def test_wheelset_hertz_mode_matches_paper_kp_remark():
+    """model-notes item 9: the linearised Hertz stiffness 1.5 C_H^(2/3) N^(1/3) at the empty
+    wagon's static wheel load (~20 kN) is within 2 % of Table 1's k_p = 7.88e8 N/m."""
+    p = Scenario().wagon
+    N = (p.M_c + 2 * p.M_b + 4 * p.M_w) * G / 8
+    kh = 1.5 * p.C_H ** (2 / 3) * N ** (1 / 3)
+    assert abs(kh / p.k_p - 1) < 0.02
+
+
+@pytest.mark.parametrize("scheme", sorted(SCHEMES))
+def test_energy_conserved_without_dissipation(scheme):
+    """Damping and brakes off, rolling at 5 m/s, released from the static shape under an extra
+    car-body force and moments: the total energy stays constant to 1e-4 of the *vibration*
+    energy (a far stricter measure than of the total) over 10 s. Radau at the default
+    tolerances (rtol 1e-6, atol 1e-9); RK4 at 90 % of its stability limit. The only
+    dissipation left is the creep excited by the pitch-x coupling of the cargo (~6e-6)."""
+    cargo = half_cylinder_cargo()
+    sc, w = wagon(cargo, wagon={"c_p": 0.0, "c_s": 0.0}, brake={"torque_max": 0.0})
+    q_eq = w.equilibrium()
+    extra = np.zeros(L.N_DOF)
+    extra[[L.ZC, L.THC, L.PHC]] = 2e4, 2e4, 1e4
+    w.ext = extra
+    q0 = w.equilibrium()
+    w.ext = np.zeros(L.N_DOF)
+    v0 = 5.0
+    y0 = np.concatenate([q0, np.zeros(L.N_DOF)])
+    y_eq = np.concatenate([q_eq, np.zeros(L.N_DOF)])
+    for y in (y0, y_eq):
+        y[L.N_DOF + L.X] = v0
+        y[L.N_DOF + L.BETA_W] = v0 / sc.wagon.r_w
+    E0 = w.energy(y0)
+    vib = E0 - w.energy(y_eq)
+    s = make_solver(scheme, w.rhs, 0.0, y0, 10.0, w.jac, 1e-6, 1e-9)
+    drift = 0.0
+    while s.status == "running":
+        s.step()
+        drift = max(drift, abs(w.energy(s.y) - E0))
+    assert s.status == "finished"
+    assert vib > 10.0
+    assert drift / vib < 1e-4
+
+
+def test_kalker_c11_limits():
+    # Kalker's table against its analytic limit a/b -> 0: pi^2 / (4 (1 - nu))
+    for nu in (0.0, 0.25):
+        assert abs(contact.kalker_c11(0.1, nu) / (math.pi**2 / (4 * (1 - nu))) - 1) < 0.02
+    assert contact.kalker_c11(1.0, 0.25) == pytest.approx(4.12)
+
+
+def test_hertz_ellipse_circle_limit():
+    """Equal curvatures: a = b = (3 P R / (4 E*))^(1/3) with R = 1/(2A) (Johnson eq. 4.22)."""
+    E, nu, P, A = 2.1e11, 0.3, 5e4, 1.0
+    a, b = contact.hertz_ellipse(P, A, A * (1 + 1e-9), E, nu)
+    estar = E / (2 * (1 - nu**2))
+    a_ref = (3 * P * (1 / (2 * A)) / (4 * estar)) ** (1 / 3)
+    assert a == pytest.approx(a_ref, rel=1e-5) and b == pytest.approx(a_ref, rel=1e-5)
+
+
+def test_creep_coefficient_default_magnitude():
+    """f = G a b C11 at ~60 kN: the ellipse area from Johnson's formula, ~1e7 N."""
+    f = contact.creep_coefficient(59853.0, 0.475, None, 0.3, 2.1e11, 0.3)
+    assert 5e6 < f < 2e7
+
+
+def test_saturating_creep_law():
+    xi = np.array([1e-6, 1e-2, 1.0])
+    F, dF = contact.creep_force(xi, 1e7, "shen_hedrick_elkins", np.full(3, 1e4))
+    assert F[0] == pytest.approx(-1e7 * 1e-6, rel=1e-3)  # linear for small creep
+    assert F[2] == pytest.approx(-1e4)                     # adhesion limit mu N
+    assert np.all(np.abs(F) <= 1e4 + 1e-9)
+
+
+def test_brake_never_reverses_and_holds():
+    """Braked wheel at rest with a small push: the friction torque opposes motion."""
+    from railslosh.wagon import brake
+
+    T, _ = brake.friction_torque(1000.0, np.array([-1.0, 0.0, 1.0]), 1e-3)
+    assert T[0] < 0 and T[1] == 0 and T[2] > 0
