@@ -59,6 +59,7 @@ class CoupledModel:
         self.loads = slosh.initialize(rest, 0.0)
         self.ext = self._generalized(cpl.exchanged_load(slosh, self.loads, rest, self.scheme))
         self.wagon.ext = self.ext.copy()
+        self.ext_prev = self.ext.copy()
         self.q_eq = self.wagon.equilibrium()
         v0 = scenario.run.initial_speed
         y = np.zeros(2 * N)
@@ -128,18 +129,22 @@ class CoupledModel:
             self.t = t1
             return
         start = self.tank_state(self.y, self.wagon.rhs(self.t, self.y))
-        saved = (self.y.copy(), self.slosh.checkpoint(), self.stop_time, self.stop_x, self._h)
         c = self.sc.coupling
+        saved = (self.y.copy(), self.slosh.checkpoint(), self.stop_time, self.stop_x, self._h)
         aitken = cpl.Aitken()
-        ext = self.ext
+        e_prev, ext = self.ext_prev, self.ext
         scale = self.wagon.total_mass * self.g
+        converged = c.iterations == 1
+        change = 0.0
         for it in range(c.iterations):
             if it:
                 self.y, chk, self.stop_time, self.stop_x, self._h = copy.deepcopy(saved)
                 self.slosh.restore(chk)
-            self.wagon.ext = ext
-            solver = self._new_solver(t1)
-            y1 = self._integrate_to(solver, t1)
+                self._solver = None
+            # explicit: the load ramps from the last two exchanged values (continuous in time);
+            # iterated: from this step's start value to the current iterate
+            self.wagon.set_ext_ramp(self.t, t1, e_prev if c.iterations == 1 else self.ext, ext)
+            y1 = self._integrate_to(self._extend_solver(t1), t1)
             ydot1 = self.wagon.rhs(t1, y1)
             end = self.tank_state(y1, ydot1)
             loads = self.slosh.advance(TankMotion(self.t, dt, start, end))
@@ -147,15 +152,37 @@ class CoupledModel:
             if not np.all(np.isfinite(new_ext)):
                 raise NumericalError("the liquid load is not finite", t1,
                                      "see the slosh model's message; lower run.exchange_step")
+            if c.iterations == 1:
+                ext_used, ext = ext, new_ext
+                break
             change = float(np.max(np.abs(new_ext - ext))) / scale
-            if c.iterations == 1 or change < c.tolerance:
-                ext = new_ext
+            if change < c.tolerance:
+                ext, converged = new_ext, True
                 break
             ext = aitken.update(ext, new_ext)
-        self.y, self.t, self.loads, self.ext = y1, t1, loads, ext
-        self.wagon.ext = ext
+        if not converged:
+            raise NumericalError(
+                f"coupling iterations did not converge (change {change:.3g} > coupling.tolerance "
+                f"{c.tolerance:g} after {c.iterations})", t1,
+                "raise coupling.iterations or coupling.tolerance, or lower run.exchange_step")
+        if c.iterations > 1:
+            ext_used = ext
+            self._solver = None  # the next step starts a fresh solver from the accepted state
+        self.y, self.t, self.loads = y1, t1, loads
+        self.ext_prev, self.ext = ext_used, ext
         if math.isnan(self.y[N + L.X]):
             raise NumericalError("wagon state became NaN", t1, "lower run.exchange_step")
+
+    def _extend_solver(self, t1: float):
+        """The persistent wagon solver, its bound moved on to t1 (scipy's OdeSolver re-reads
+        ``t_bound`` every step), so that its step size and Jacobian carry over."""
+        s = self._solver
+        if s is None or s.t != self.t:
+            self._solver = s = self._new_solver(t1)
+        else:
+            s.t_bound = t1
+            s.status = "running"
+        return s
 
     # ------------------------------------------------------------------ state out
     def sample(self) -> Sample:
@@ -173,7 +200,8 @@ class CoupledModel:
         return Sample(t, y.copy(), ydot, loads, P, F.sum(axis=1), Tb)
 
     def checkpoint(self) -> dict:
-        return {"t": self.t, "y": self.y.copy(), "ext": self.ext.copy(), "loads": copy.deepcopy(self.loads),
+        return {"t": self.t, "y": self.y.copy(), "ext": self.ext.copy(), "ext_prev": self.ext_prev.copy(),
+                "loads": copy.deepcopy(self.loads),
                 "slosh": self.slosh.checkpoint(), "stop": (self.stop_time, self.stop_x), "h": self._h}
 
     def restore(self, c: dict) -> None:
@@ -181,5 +209,6 @@ class CoupledModel:
         self.slosh.restore(c["slosh"])
         self.stop_time, self.stop_x = c["stop"]
         self._h = c["h"]
-        self.wagon.ext = self.ext.copy()
+        self.ext_prev = c["ext_prev"].copy()
+        self.wagon.set_ext_ramp(self.t - 1.0, self.t, self.ext_prev, self.ext)
         self._solver = None

@@ -174,3 +174,19 @@ def test_brake_never_reverses_and_holds():
 
     T, _ = brake.friction_torque(1000.0, np.array([-1.0, 0.0, 1.0]), 1e-3)
     assert T[0] < 0 and T[1] == 0 and T[2] > 0
+
+
+@pytest.mark.parametrize("law", ["linear", "shen_hedrick_elkins"])
+def test_kernel_matches_numpy_forces(law):
+    """The Numba right-hand side equals the numpy assembly of the same forces."""
+    sc, w = wagon(half_cylinder_cargo(), contact={"creep_law": law})
+    q = w.equilibrium()
+    rng = np.random.default_rng(1)
+    y = np.concatenate([q, np.zeros(L.N_DOF)])
+    y[:L.N_DOF] += 1e-5 * rng.standard_normal(L.N_DOF)
+    y[L.N_DOF:] = 1e-2 * rng.standard_normal(L.N_DOF)
+    y[L.N_DOF + L.X] = 3.0
+    y[L.N_DOF + L.BETA_W] = 3.0 / sc.wagon.r_w * (1 - 3e-3)
+    w.ext = 100.0 * rng.standard_normal(L.N_DOF)
+    a, b = w.rhs(2.0, y), w.rhs_numpy(2.0, y)
+    assert np.allclose(a, b, rtol=1e-10, atol=1e-9 * np.abs(b).max())

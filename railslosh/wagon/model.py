@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import brake, contact, suspension
+from . import brake, contact, kernels, suspension
 from . import layout as L
 
 
@@ -67,6 +67,24 @@ class WagonModel:
         self.f_creep = float(cf)
         self.Ktot = self.K + self.Kg
         self.ext = np.zeros(L.N_DOF)  # generalised slosh remainder, set by the coupling
+        self._ramp: tuple[float, float, np.ndarray] | None = None
+
+    def set_ext_ramp(self, t0: float, t1: float, e0: np.ndarray, e1: np.ndarray) -> None:
+        """External generalised force varying linearly from e0 at t0 to e1 at t1 (held outside).
+
+        The coupling uses this so that the exchanged load is continuous in time: a jump every
+        exchange step would ring the lightly damped ~300 Hz wheelset modes.
+        """
+        self.ext = np.asarray(e1, float).copy()
+        self._ramp = (t0, t1, np.asarray(e0, float) - self.ext)
+
+    def ext_at(self, t: float) -> np.ndarray:
+        """The external generalised force at time t."""
+        if self._ramp is None:
+            return self.ext
+        t0, t1, d = self._ramp
+        s = min(max((t1 - t) / (t1 - t0), 0.0), 1.0) if t1 > t0 else 0.0
+        return self.ext + s * d
 
     # ------------------------------------------------------------------ assembly
     def _mass_and_gravity(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -130,9 +148,9 @@ class WagonModel:
         return brake.friction_torque(cmd, v[L.BETA_W], b.hold_speed)
 
     def forces(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """Generalised forces Q(t, q, q') including the external slosh remainder ``self.ext``."""
+        """Generalised forces Q(t, q, q') including the external slosh remainder ``ext_at(t)``."""
         p = self.p
-        Q = self.Qg - self.Ktot @ q - self.C @ v + self.ext
+        Q = self.Qg - self.Ktot @ q - self.C @ v + self.ext_at(t)
         P = contact.hertz_force(self.deflections(q), p.C_H)
         Q[L.Z_W] -= P[:, 0] + P[:, 1]
         Q[L.PHI_W] -= p.l_p * (P[:, 1] - P[:, 0])
@@ -143,12 +161,22 @@ class WagonModel:
         return Q
 
     def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
-        """State derivative of y = [q, q'] (44,)."""
+        """State derivative of y = [q, q'] (44,): the Numba kernel of ``forces`` / M."""
         n = L.N_DOF
-        q, v = y[:n], y[n:]
+        p, cc, b = self.p, self.cc, self.bc
+        cmd = brake.commanded_torque(t, b.torque_max, b.torque_per, b.ramp_time, b.application_time)
+        y = np.ascontiguousarray(y, dtype=float)
+        return kernels.rhs_kernel(
+            y[:n], y[n:], self.Qg, self.Ktot, self.C, self.Minv, self.ext_at(t), L.Z_W, L.PHI_W, L.BETA_W,
+            p.l_p, p.C_H, p.r_w, self.f_creep, cc.creep_regularization_speed,
+            cc.creep_law != "linear", cc.friction_coefficient, cmd, b.hold_speed, np.empty(2 * n))
+
+    def rhs_numpy(self, t: float, y: np.ndarray) -> np.ndarray:
+        """The same derivative from the numpy ``forces`` (reference for the kernel)."""
+        n = L.N_DOF
         out = np.empty_like(y)
-        out[:n] = v
-        out[n:] = self.Minv @ self.forces(t, q, v)
+        out[:n] = y[n:]
+        out[n:] = self.Minv @ self.forces(t, y[:n], y[n:])
         return out
 
     def force_jacobians(self, t: float, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
