@@ -57,15 +57,21 @@ def main() -> None:
         speed.append(a.steps * dt / wall)
         stages.append({k: 1e6 * (s.stage_time[k] - st0[k]) / (nsteps * grid.cells) for k in st0})
     d = model.diagnostics()
-    print(f"grid {grid.n} = {grid.cells} cells, liquid cells {int(d['liquid_cells'])}, "
-          f"threads {s.threads()}, sub-steps per exchange step {s.steps / (t / dt):.2f}")
-    print(f"us per cell per time step (median of {a.runs}): {np.median(per_cell):.3f} "
-          f"(runs: {', '.join(f'{x:.3f}' for x in per_cell)})")
+    print(
+        f"grid {grid.n} = {grid.cells} cells, liquid cells {int(d['liquid_cells'])}, "
+        f"threads {s.threads()}, sub-steps per exchange step {s.steps / (t / dt):.2f}"
+    )
+    print(
+        f"us per cell per time step (median of {a.runs}): {np.median(per_cell):.3f} "
+        f"(runs: {', '.join(f'{x:.3f}' for x in per_cell)})"
+    )
     for k in stages[0]:
         print(f"  {k:14s} {np.median([q[k] for q in stages]):.3f} us/cell/step")
     print(f"simulated s per wall s (median): {np.median(speed):.4f}")
-    print(f"pressure iterations per step (mean): {d['pressure_iterations_mean']:.2f}; "
-          f"volume drift {d['liquid_volume_drift_rel']:.2e}")
+    print(
+        f"pressure iterations per step (mean): {d['pressure_iterations_mean']:.2f}; "
+        f"volume drift {d['liquid_volume_drift_rel']:.2e}"
+    )
 
 
 if __name__ == "__main__":

@@ -1,4 +1,4 @@
-"""Command line: ``railslosh run | show-defaults | modes``.
+"""Command line: ``railslosh run | show-defaults | modes | sweep | report``.
 
 Bad input exits with status 2 and one line naming the setting, the value and what is
 allowed; no output directory is created before the scenario has been validated.
@@ -135,7 +135,7 @@ def cmd_modes(args) -> int:
     res = modal.compute_modes(tank, sc.liquid.fill, sc.liquid.density, gravity=sc.run.gravity,
                               n_modes=sc.slosh.modes)
     if args.json:
-        print(json.dumps(res.to_json(), indent=2))
+        print(res.to_json())
     else:
         print(modal.modes_table(res))
     return 0

@@ -8,8 +8,9 @@ Frame transformations (written once here; conventions in ``docs/conventions.md``
   rotating about the pivot P at z_P below O), g_eff = g_b - R^T a_O;
   omega = (phi_c', theta_c' cos phi_c, theta_c' sin phi_c), alpha its derivative (small angle:
   (phi_c'', theta_c'', 0)).
-- tank -> wagon: the virtual work F . dr_O + M . dTheta of a tank-frame load gives the
-  generalised forces Q_x = F_x, Q_z = F_z, Q_theta = M_y - z_P F_x, Q_phi = M_x + z_P F_y.
+- tank -> wagon: the force is turned to world axes, F_w = R F (a tilted tank's weight has no
+  longitudinal component on level track), and the virtual work F_w . dr_O + M . dTheta gives
+  Q_x = F_w,x, Q_z = F_w,z, Q_theta = M_y - z_P F_w,x, Q_phi = M_x + z_P F_w,y.
 
 Schemes (``coupling.scheme``):
 
@@ -54,8 +55,12 @@ def tank_state_from_wagon(y: np.ndarray, ydot: np.ndarray, gravity: float, pivot
     return TankState(g_eff, omega, alpha)
 
 
-def generalized_from_tank_loads(force: np.ndarray, moment: np.ndarray, pivot_z: float) -> np.ndarray:
-    """Generalised wagon forces (N_DOF,) of a load on the tank (force, moment about O)."""
+def generalized_from_tank_loads(force: np.ndarray, moment: np.ndarray, pivot_z: float,
+                                R: np.ndarray | None = None) -> np.ndarray:
+    """Generalised wagon forces (N_DOF,) of a load on the tank (tank-frame force, moment about
+    O); R the car-body orientation (None: identity)."""
+    if R is not None:
+        force = R @ force
     Q = np.zeros(L.N_DOF)
     Q[L.X] = force[0]
     Q[L.ZC] = force[2]

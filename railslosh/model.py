@@ -77,8 +77,9 @@ class CoupledModel:
             self.stop_time, self.stop_x = 0.0, 0.0
 
     # ------------------------------------------------------------------ helpers
-    def _generalized(self, loads: Loads) -> np.ndarray:
-        return cpl.generalized_from_tank_loads(loads.force, loads.moment, self.pivot_z)
+    def _generalized(self, loads: Loads, y: np.ndarray | None = None) -> np.ndarray:
+        R = None if y is None else cpl.rotation(y[L.THC], y[L.PHC])
+        return cpl.generalized_from_tank_loads(loads.force, loads.moment, self.pivot_z, R)
 
     def tank_state(self, y: np.ndarray, ydot: np.ndarray) -> TankState:
         return cpl.tank_state_from_wagon(y, ydot, self.g, self.pivot_z)
@@ -102,9 +103,15 @@ class CoupledModel:
         self.stop_time = ts
         self.stop_x = float(dense(ts)[L.X])
 
-    def _integrate_to(self, solver, t_target: float) -> np.ndarray:
+    def _integrate_to(self, solver, t_target: float, max_steps: int = 20000) -> np.ndarray:
         """Step ``solver`` until it passes t_target; return the state at t_target."""
+        n0 = self.wagon_steps
         while solver.t < t_target - 1e-12 * max(1.0, t_target):
+            if self.wagon_steps - n0 > max_steps:
+                raise NumericalError(
+                    f"wagon integrator stalled ({max_steps} steps without reaching t = {t_target:.6g} s)",
+                    solver.t, "the motion is diverging or extremely stiff: check the coupling scheme "
+                    "and the wagon parameters, or lower run.exchange_step")
             msg = solver.step()
             self.wagon_steps += 1
             if solver.status == "failed" or not np.all(np.isfinite(solver.y)):
@@ -148,10 +155,8 @@ class CoupledModel:
             ydot1 = self.wagon.rhs(t1, y1)
             end = self.tank_state(y1, ydot1)
             loads = self.slosh.advance(TankMotion(self.t, dt, start, end))
-            new_ext = self._generalized(cpl.exchanged_load(self.slosh, loads, end, self.scheme))
-            if not np.all(np.isfinite(new_ext)):
-                raise NumericalError("the liquid load is not finite", t1,
-                                     "see the slosh model's message; lower run.exchange_step")
+            new_ext = self._generalized(cpl.exchanged_load(self.slosh, loads, end, self.scheme), y1)
+            self._check_loads(loads, t1)
             if c.iterations == 1:
                 ext_used, ext = ext, new_ext
                 break
@@ -173,6 +178,19 @@ class CoupledModel:
         if math.isnan(self.y[N + L.X]):
             raise NumericalError("wagon state became NaN", t1, "lower run.exchange_step")
 
+    def _check_loads(self, loads: Loads, t: float) -> None:
+        """Stop on a non-finite or runaway liquid load (e.g. the naive scheme's added-mass
+        instability) instead of grinding on: the bound is 10x the whole wagon's weight."""
+        w = self.wagon.total_mass * self.g
+        bound = 10.0 * w
+        f = float(np.max(np.abs(loads.force))) if np.all(np.isfinite(loads.force)) else np.inf
+        m = float(np.max(np.abs(loads.moment))) if np.all(np.isfinite(loads.moment)) else np.inf
+        if f > bound or m > bound * self.sc.tank.length:
+            what = "not finite" if not np.isfinite(max(f, m)) else f"{max(f, m):.3g} N (N m), over 10x the wagon weight"
+            advice = ("the coupling is unstable: use coupling.scheme = 'remainder' or coupling.iterations > 1"
+                      if self.scheme == "naive" else "lower run.exchange_step, or see the slosh model's settings")
+            raise NumericalError(f"the liquid load on the tank is {what}", t, advice)
+
     def _extend_solver(self, t1: float):
         """The persistent wagon solver, its bound moved on to t1 (scipy's OdeSolver re-reads
         ``t_bound`` every step), so that its step size and Jacobian carry over."""
@@ -185,6 +203,15 @@ class CoupledModel:
         return s
 
     # ------------------------------------------------------------------ state out
+    @property
+    def total_mass(self) -> float:
+        """Wagon plus liquid, kg."""
+        return self.wagon.total_mass
+
+    def initial_wheel_loads(self) -> np.ndarray:
+        """Wheel loads at static equilibrium, N (8,)."""
+        return self.wagon.wheel_loads(self.q_eq)
+
     def sample(self) -> Sample:
         """Outputs at the current time."""
         w, y, t = self.wagon, self.y, self.t

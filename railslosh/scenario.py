@@ -146,6 +146,17 @@ class RunConfig(BaseModel):
     gravity: float = Field(9.81, gt=0, le=30, description="Gravitational acceleration, m/s^2; 0 < g <= 30.")
 
 
+class MotionConfig(BaseModel):
+    """Prescribed tank motion (run.mode = 'prescribed'): the liquid alone, no wagon."""
+
+    model_config = _CFG
+    kind: Literal["braking", "table"] = Field("braking", description="'braking': a(t) = -deceleration (1 - exp(-t / ramp_time)) until the speed reaches zero, then 0; 'table': a CSV file of tank-frame accelerations and angular rates.")
+    initial_speed: float = Field(5.0, ge=0, le=100, description="Initial speed of the braking motion, m/s; 0 .. 100.")
+    deceleration: float = Field(0.6, ge=0, le=30, description="Final deceleration of the braking motion, m/s^2; 0 .. 30.")
+    ramp_time: float = Field(1.0, gt=0, le=100, description="Time constant of the deceleration build-up, s; 0 < ramp_time <= 100.")
+    file: str | None = Field(None, description="'table' only: CSV with header 'time, ax, ay, az, wx, wy, wz, alphax, alphay, alphaz' (s, m/s^2 of the tank origin, rad/s, rad/s^2; tank frame, z down), linearly interpolated; relative paths are relative to the working directory.")
+
+
 class OutputConfig(BaseModel):
     """What is written."""
 
@@ -168,6 +179,7 @@ class Scenario(BaseModel):
     slosh: SloshConfig = Field(default_factory=SloshConfig)
     coupling: CouplingConfig = Field(default_factory=CouplingConfig)
     run: RunConfig = Field(default_factory=RunConfig)
+    motion: MotionConfig = Field(default_factory=MotionConfig)
     output: OutputConfig = Field(default_factory=OutputConfig)
 
 
@@ -299,3 +311,28 @@ def to_toml(sc: Scenario, comments: bool = True) -> str:
                         lines.append(f"{k} = {_toml_value(v)}")
                 lines.append("")
     return "\n".join(lines)
+
+
+def reference_markdown() -> str:
+    """docs/scenario.md: every setting with its default and description (unit, range, source)."""
+    out = ["# Scenario reference", "",
+           "Generated from the schema (`railslosh/scenario.py`) by `python -m railslosh.scenario`;",
+           "`railslosh show-defaults` prints the same defaults as a TOML file. SI units throughout.", ""]
+    for name, f in Scenario.model_fields.items():
+        cls = f.default_factory().__class__  # type: ignore[misc]
+        out += [f"## [{name}]", "", (cls.__doc__ or "").strip(), "", "| key | default | description |",
+                "|---|---|---|"]
+        default = cls()
+        for fname, ff in cls.model_fields.items():
+            v = getattr(default, fname)
+            shown = "empty" if v is None else ("[]" if v == [] else _toml_value(v))
+            out.append(f"| `{name}.{fname}` | `{shown}` | {(ff.description or '').replace('|', '/')} |")
+        out.append("")
+    out += ["## [[tank.baffles]]", "", "| key | description |", "|---|---|"]
+    for fname, ff in BaffleConfig.model_fields.items():
+        out.append(f"| `{fname}` | {(ff.description or '').replace('|', '/')} |")
+    return "\n".join(out) + "\n"
+
+
+if __name__ == "__main__":
+    Path(__file__).resolve().parents[1].joinpath("docs", "scenario.md").write_text(reference_markdown())

@@ -123,6 +123,12 @@ class Result:
     simulation: Simulation | None = None
 
 
+def _finite(x: float) -> float | None:
+    """JSON-safe: NaN (a quantity a prescribed run does not have) becomes null."""
+    x = float(x)
+    return x if np.isfinite(x) else None
+
+
 def summarize(scenario, model: CoupledModel, samples: list[Sample], sim: Simulation) -> dict:
     """The summary.json dictionary (keys fixed by the foundation issue)."""
     ts = np.array([s.t for s in samples])
@@ -132,18 +138,19 @@ def summarize(scenario, model: CoupledModel, samples: list[Sample], sim: Simulat
     M = np.array([s.loads.moment for s in samples])
     P = np.array([s.wheel_loads for s in samples])
     q_eq = model.q_eq
-    P0 = model.wagon.wheel_loads(q_eq)
-    v0 = scenario.run.initial_speed
+    P0 = model.initial_wheel_loads()
+    v0 = scenario.run.initial_speed if scenario.run.mode == "coupled" else scenario.motion.initial_speed
     stopped = model.stop_time is not None
     t_stop = model.stop_time
     rel = ys[:, :L.N_DOF] - q_eq
     brake_phase = ts <= (t_stop if stopped else ts[-1])
     out = {
         "slosh_model": scenario.slosh.model,
-        "dof_count": L.N_DOF,
+        "mode": scenario.run.mode,
+        "dof_count": L.N_DOF if scenario.run.mode == "coupled" else 0,
         "fill": scenario.liquid.fill,
         "liquid_mass_kg": float(model.slosh.mass),
-        "total_mass_kg": float(model.wagon.total_mass),
+        "total_mass_kg": float(model.total_mass),
         "complete": bool(sim.complete),
         "stopped": bool(stopped),
         "stopping_time_s": float(t_stop) if stopped else None,
@@ -155,9 +162,9 @@ def summarize(scenario, model: CoupledModel, samples: list[Sample], sim: Simulat
         "max_abs_carbody_vertical_m": float(np.max(np.abs(rel[:, L.ZC]))),
         "max_abs_carbody_pitch_rad": float(np.max(np.abs(rel[:, L.THC]))),
         "max_abs_carbody_roll_rad": float(np.max(np.abs(rel[:, L.PHC]))),
-        "initial_wheel_loads_N": [float(x) for x in P0],
-        "min_wheel_load_N": float(P.min()),
-        "max_wheel_unloading_ratio": float(np.max((P0[None, :] - P) / P0[None, :])),
+        "initial_wheel_loads_N": [_finite(x) for x in P0],
+        "min_wheel_load_N": _finite(P.min()),
+        "max_wheel_unloading_ratio": _finite(np.max((P0[None, :] - P) / P0[None, :])),
         "end_time_s": float(ts[-1]),
         "wall_time_s": float(sim.wall_time),
         "wagon_steps": int(model.wagon_steps),
@@ -184,6 +191,10 @@ def build(scenario):
         raise ScenarioError("slosh.model", name,
                             f"not available in this installation; available: {', '.join(sorted(models))}")
     slosh = models[name].from_scenario(scenario, tank)
+    if scenario.run.mode == "prescribed":
+        from .prescribed import PrescribedModel
+
+        return tank, slosh, PrescribedModel(scenario, slosh)
     return tank, slosh, CoupledModel(scenario, slosh)
 
 
@@ -191,8 +202,6 @@ def simulate(scenario, callbacks: list[Callback] | None = None, wall_time_limit:
     """Run a scenario in memory and return its Result (``.summary``, ``.timeseries``)."""
     from .io.timeseries import to_dataset
 
-    if scenario.run.mode != "coupled":
-        raise ScenarioError("run.mode", scenario.run.mode, "only 'coupled' runs are available so far")
     _, _, model = build(scenario)
     rec = Recorder()
     cbs = [Callback(IterationInterval(output_every(scenario)), rec, "output")]

@@ -75,3 +75,57 @@ def test_runaway_raises_numerical_error() -> None:
     with pytest.raises(NumericalError, match="non-finite"):
         st = TankState.at_rest(G)
         m.advance(TankMotion(0.0, 0.01, st, st))
+
+
+@pytest.mark.parametrize("fill", [0.3, 0.5, 0.7])
+def test_cylinder_rest(fill: float) -> None:
+    """Cut cells (railslosh.tank): balanced at rest; the wall force converges to the weight
+    (0.53 / 0.30 / 0.21 % low at 20 cells across; 0.09 % at the paper's 31, see
+    validation/cfd_rest.py)."""
+    from railslosh.scenario import TankConfig
+    from railslosh.slosh.base import RigidBody
+    from railslosh.slosh.cfd import tank_grid
+    from railslosh.tank import build_tank
+
+    tank = build_tank(TankConfig(length=1.5))
+    reg = tank.liquid_at_rest(fill)
+    body = RigidBody(1000.0 * reg.volume, reg.centroid, 1000.0 * reg.second_moment)
+    m = CFDModel(tank_grid(tank, cell_size=0.1285), fill, 1000.0, 1e-3, G, frozen=body)
+    st = TankState.at_rest(G)
+    m.initialize(st)
+    dt = 0.01
+    for i in range(300):
+        loads = m.advance(TankMotion(i * dt, dt, st, st))
+    weight = m.mass * G
+    assert m.solver.speeds().max() < 1e-4
+    assert abs(loads.force[2] / weight - 1) < 6e-3
+    assert np.abs(loads.force[:2]).max() < 1e-6 * weight
+    assert np.abs(loads.moment).max() < 1e-6 * weight
+    assert abs(m.diagnostics()["liquid_volume_drift_rel"]) < 1e-8
+
+
+def test_from_scenario_box_and_cylinder() -> None:
+    from railslosh.scenario import scenario_from_dict
+
+    sc = scenario_from_dict({"slosh": {"model": "cfd", "cells": 2000, "cfl": 0.3}, "tank": {"shape": "box"}})
+    m = CFDModel.from_scenario(sc)
+    assert abs(m.solver.grid.cells / 2000 - 1) < 0.2
+    assert m.solver.set.cfl == 0.3
+    assert m.mass == pytest.approx(1000.0 * 0.5 * 12.5 * 2.57 * 2.57, rel=1e-12)
+    loads = m.initialize(TankState.at_rest(9.81))
+    assert loads.force[2] == pytest.approx(m.mass * 9.81, rel=1e-6)
+    sc = scenario_from_dict({"slosh": {"model": "cfd", "cells": 3000}, "liquid": {"fill": 0.7}})
+    m = CFDModel.from_scenario(sc)  # cylinder (cut cells from railslosh.tank)
+    assert not m.solver.grid.is_box
+    loads = m.initialize(TankState.at_rest(9.81))
+    assert abs(loads.force[2] / (m.mass * 9.81) - 1) < 0.01
+    assert set(m.fields()) >= {"fraction", "pressure", "velocity"}
+
+
+def test_pressure_non_convergence_raises() -> None:
+    from railslosh.slosh.cfd import SolverSettings
+
+    settings = SolverSettings(maxit=1, div_tol=1e-30)
+    m = CFDModel(box_grid(2.0, 0.8, 0.8, n=(8, 4, 8)), 0.5, 1000.0, 1e-3, G, settings=settings)
+    with pytest.raises(NumericalError, match="pressure solver did not converge"):
+        m.initialize(TankState.at_rest(G))

@@ -27,7 +27,7 @@ def _tilt_release(nx: int, t_end: float) -> tuple[np.ndarray, np.ndarray, np.nda
         ts.append((i + 1) * dt)
         xs.append(loads.centroid[0])
         fx.append(loads.force[0])
-        mb.append(loads.extra["mb_force_x"])
+        mb.append(loads.extra["mb_force_x"] - loads.extra["mean_force_x"])
     return np.array(ts), np.array(xs), np.array([fx, mb]), m
 
 
@@ -51,9 +51,8 @@ def test_first_mode_frequency_converges() -> None:
         assert abs(m.diagnostics()["liquid_volume_drift_rel"]) < 1e-8
     assert errs[0] < 0.02
     assert errs[1] < errs[0]
-    # wall-pressure force against the momentum balance (mid-step average)
-    fw = 0.5 * (f[0, 1:] + f[0, :-1])
-    assert np.abs(fw - f[1, 1:]).max() < 0.05 * np.abs(fw).max()
+    # wall-pressure force (averaged over the sub-steps) against the momentum balance
+    assert np.abs(f[1]).max() < 0.005 * np.abs(f[0]).max()
 
 
 def test_constant_deceleration_limit() -> None:
@@ -78,3 +77,55 @@ def test_constant_deceleration_limit() -> None:
     assert abs(loads.force[2] / (m.mass * G) - 1) < 0.01
     # centroid of the liquid below the tilted plane: x_c = L^2 tan / (12 h)
     assert abs(loads.centroid[0] / (1.0 * (a / G) / (12 * 0.3)) - 1) < 0.05
+
+
+def test_step_response_matches_linear_modal_sum() -> None:
+    """validation-data.md section 1: F(t) = a0 [m - sum m_n cos(omega_n t)]."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "validation" / "cfd_step_response.py"
+    spec = importlib.util.spec_from_file_location("cfd_step_response", path)
+    mod = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
+    spec.loader.exec_module(mod)  # type: ignore[union-attr]
+    t, f, fl, m = mod.run(16, 0.02, periods=2.0)
+    err = (f - fl) / (float(m) * 0.02)
+    assert np.sqrt(np.mean(err**2)) < 0.03
+
+
+def test_rotating_frame_terms_balance_momentum() -> None:
+    """Euler, Coriolis and centrifugal terms: the wall-pressure load agrees with the
+    liquid's momentum balance (which carries them explicitly) while the tank pitches
+    (a sign error in the solver's alpha x r term would give a mismatch of ~2 m alpha z_c,
+    about 20 N here)."""
+    m = CFDModel(box_grid(1.0, 0.4, 0.6, n=(12, 4, 8)), 0.5, 1000.0, 1e-3, G)
+    m.initialize(TankState.at_rest(G))
+    dt = 0.01
+
+    def st(t: float) -> TankState:
+        w = 0.3 * np.sin(2.0 * t)
+        al = 0.6 * np.cos(2.0 * t)
+        return TankState(np.array([0.0, 0.0, G]), np.array([0.0, w, 0.02]), np.array([0.0, al, 0.0]))
+
+    worst = 0.0
+    scale = m.mass * 0.6 * 0.5  # m alpha L/2: the size of the rotational loads
+    for i in range(150):
+        loads = m.advance(TankMotion(i * dt, dt, st(i * dt), st((i + 1) * dt)))
+        mb = np.array([loads.extra[f"mb_force_{c}"] for c in "xyz"])
+        mean = np.array([loads.extra[f"mean_force_{c}"] for c in "xyz"])
+        worst = max(worst, float(np.abs(mean - mb).max()))
+    assert worst < 0.01 * scale
+
+
+def test_cylinder_transverse_mode() -> None:
+    """Cut cells in motion: first antisymmetric transverse mode of the half-full cylinder,
+    lambda = omega^2 R / g = 1.3557 (validation-data.md section 2)."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "validation" / "cfd_cylinder_modes.py"
+    spec = importlib.util.spec_from_file_location("cfd_cylinder_modes", path)
+    mod = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
+    spec.loader.exec_module(mod)  # type: ignore[union-attr]
+    lam, ref, _ = mod.run(0.5, 24, periods=3.0)
+    assert abs(lam / ref - 1) < 0.02

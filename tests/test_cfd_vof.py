@@ -62,7 +62,7 @@ def test_split_advection_conserves_volume_and_bounds() -> None:
     v0 = f.sum()
     scratch = np.zeros(n + 1)
     for step in range(120):
-        vof.liquid_mask(f, vol, cc, scratch)
+        vof.liquid_mask(f, vol, cc, scratch, 0.0)
         for q in range(3):
             d = (step + q) % 3
             vof.reconstruct(f, vol, nrm, al)

@@ -110,3 +110,12 @@ def test_to_toml_lists_every_field():
     for key in ("fill", "density", "viscosity", "torque_max", "torque_per", "ramp_time",
                 "initial_speed", "end_time", "exchange_step", "model", "length", "radius"):
         assert f"{key} =" in text
+
+
+def test_docs_scenario_reference_is_current():
+    from pathlib import Path
+
+    from railslosh.scenario import reference_markdown
+
+    doc = Path(__file__).resolve().parents[1] / "docs" / "scenario.md"
+    assert doc.read_text() == reference_markdown(), "run: python -m railslosh.scenario"

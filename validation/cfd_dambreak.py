@@ -24,12 +24,14 @@ KO_T = np.array([0.0, 0.769, 1.537, 2.323, 3.096])
 KO_Z = np.array([1.0, 1.252, 1.892, 2.615, 3.624])
 
 
-def run(a: float = 0.25, cells_per_a: int = 20, t_max: float = 3.0, mu: float = 1e-3):
+def run(
+    a: float = 0.25, cells_per_a: int = 20, t_max: float = 3.0, mu: float = 1e-3, settings=None
+):  # noqa: ANN001, ANN201
     """Front history (T, Z) of the dam break; returns (T, Z, solver)."""
     L, H = 5.0 * a, 2.4 * a
     n = (int(round(5 * cells_per_a)), 1, int(round(2.4 * cells_per_a)))
     grid = box_grid(L, 0.1 * a, H, n=n)
-    s = CFDSolver(grid, 1000.0, mu)
+    s = CFDSolver(grid, 1000.0, mu, settings)
     x = grid.centres(0)[:, None, None] - grid.lo[0]
     z = grid.lo[2] + grid.n[2] * grid.h[2] - grid.centres(2)[None, None, :]  # height above floor
     f = np.clip((a - (x - 0.5 * grid.h[0])) / grid.h[0], 0, 1) * np.clip(
@@ -47,8 +49,10 @@ def run(a: float = 0.25, cells_per_a: int = 20, t_max: float = 3.0, mu: float = 
         t += dt
         bottom = s.f[:, 0, -1]
         wet = np.nonzero(bottom > 0.5)[0]
-        front = (wet.max() + bottom[wet.max() + 1] if wet.max() + 1 < len(bottom) else wet.max() + 1)
-        front = (wet.max() + 0.5) * grid.h[0] + (bottom[wet.max() + 1] if wet.max() + 1 < len(bottom) else 0.5) * grid.h[0]
+        last = int(wet.max())
+        nxt = bottom[last + 1] if last + 1 < len(bottom) else 0.0
+        # where the bottom-row fraction crosses 1/2 (linear between cell centres)
+        front = (last + 0.5 + (bottom[last] - 0.5) / (bottom[last] - nxt)) * grid.h[0]
         T.append(t * scale)
         Z.append(front / a)
     return np.array(T), np.array(Z), s

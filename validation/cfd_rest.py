@@ -66,8 +66,10 @@ def main() -> None:
     for shape, fills in (("box", (0.5,)), ("cylinder", (0.3, 0.5, 0.7))):
         for fill in fills:
             r = run_case(shape, fill, a.length, a.cell_size, a.time)
-            print(f"{shape:8s} {fill:4.0%}  {str(r['grid']):15s} {r['umax']:.2e}   {r['fz_over_w'] - 1:+.2e}  "
-                  f"{r['lateral']:.1e}   {r['moment']:.1e}   {r['drift']:+.1e}  {r['centroid_err']:.1e}  {r['wall']:.0f}")
+            print(
+                f"{shape:8s} {fill:4.0%}  {str(r['grid']):15s} {r['umax']:.2e}   {r['fz_over_w'] - 1:+.2e}  "
+                f"{r['lateral']:.1e}   {r['moment']:.1e}   {r['drift']:+.1e}  {r['centroid_err']:.1e}  {r['wall']:.0f}"
+            )
 
 
 if __name__ == "__main__":

@@ -90,9 +90,7 @@ def advection_term(
 
 
 @njit(cache=True)
-def velocity_at_face(
-    d: int, e: int, vel: tuple[np.ndarray, np.ndarray, np.ndarray], i: int, j: int, k: int
-) -> float:
+def velocity_at_face(d: int, e: int, vel: tuple[np.ndarray, np.ndarray, np.ndarray], i: int, j: int, k: int) -> float:
     """Component e of the velocity at the interior d-face (i, j, k): the face value for
     e == d, else the mean of the four nearest e-faces."""
     if e == d:

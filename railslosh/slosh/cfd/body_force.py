@@ -73,9 +73,7 @@ def body_term(
     return f
 
 
-def body_force_at(
-    r: np.ndarray, u: np.ndarray, g: np.ndarray, om: np.ndarray, al: np.ndarray
-) -> np.ndarray:
+def body_force_at(r: np.ndarray, u: np.ndarray, g: np.ndarray, om: np.ndarray, al: np.ndarray) -> np.ndarray:
     """Eq. (20) at points r (N, 3) with velocities u (N, 3) (Python reference, for loads)."""
     return (
         g[None, :]

@@ -17,7 +17,12 @@ from numba import njit, prange
 
 @njit(parallel=True, cache=True)
 def extrapolate(
-    d: int, q: np.ndarray, mask: np.ndarray, afrac: np.ndarray, k0: np.ndarray, k1: np.ndarray,
+    d: int,
+    q: np.ndarray,
+    mask: np.ndarray,
+    afrac: np.ndarray,
+    k0: np.ndarray,
+    k1: np.ndarray,
     layers: int,
 ) -> None:
     """Fill the non-fluid open faces of component d (q in place). k0, k1: int8 scratch of

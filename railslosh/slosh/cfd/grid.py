@@ -31,6 +31,7 @@ class Grid:
     ax: np.ndarray
     ay: np.ndarray
     az: np.ndarray
+    tank: Any = None  # the TankShape the fractions came from (None: box)
 
     @property
     def cells(self) -> int:
@@ -108,9 +109,7 @@ def _close_boundary(ax: np.ndarray, ay: np.ndarray, az: np.ndarray) -> None:
     az[:, :, 0], az[:, :, -1] = 0.0, 0.0
 
 
-def tank_grid(
-    tank: Any, cells: int | None = None, cell_size: float | None = None, vol_min: float = 1e-3
-) -> Grid:
+def tank_grid(tank: Any, cells: int | None = None, cell_size: float | None = None, vol_min: float = 1e-3) -> Grid:
     """Cube grid centred on ``tank.bounds()`` with FAVOR fractions from
     ``tank.cell_fractions`` (the railslosh.tank API: vol (nx,ny,nz), ax (nx+1,ny,nz), ay, az
     open fractions); cut cells below ``vol_min`` are closed."""
@@ -123,12 +122,10 @@ def tank_grid(
     vol, ax, ay, az = (np.array(a, float) for a in tank.cell_fractions(lo, h, n))
     _close_boundary(ax, ay, az)
     _drop_slivers(vol, ax, ay, az, vol_min)
-    return Grid(n, h, lo, vol, ax, ay, az)  # type: ignore[arg-type]
+    return Grid(n, h, lo, vol, ax, ay, az, tank)  # type: ignore[arg-type]
 
 
-def _drop_slivers(
-    vol: np.ndarray, ax: np.ndarray, ay: np.ndarray, az: np.ndarray, vol_min: float
-) -> None:
+def _drop_slivers(vol: np.ndarray, ax: np.ndarray, ay: np.ndarray, az: np.ndarray, vol_min: float) -> None:
     """Close cut cells with an open fraction below vol_min and every face next to a closed
     cell (slivers carry no usable pressure equation; the volume lost is < vol_min of a
     cell per cut cell), and round face fractions below 1e-9 to zero."""

@@ -208,13 +208,58 @@ def wall_loads(
                     alw = plane_alpha(m0, m1, m2, vol[i, j, k])
                     mm = m0 * m0 + m1 * m1 + m2 * m2
                     t = (alw - 0.5 * (m0 + m1 + m2)) / mm
-                    px = lo[0] + (i + min(max(0.5 + t * m0, 0.0), 1.0)) * h[0]
-                    py = lo[1] + (j + min(max(0.5 + t * m1, 0.0), 1.0)) * h[1]
-                    pz = lo[2] + (k + min(max(0.5 + t * m2, 0.0), 1.0)) * h[2]
-                    pw = pref + rho * (fx * (px - rx) + fy * (py - ry) + fz * (pz - rz))
-                    if pw > 0.0:
-                        F0, F1, F2 = pw * W0, pw * W1, pw * W2
-                        e0, e1, e2 = _cross(px, py, pz, F0, F1, F2)
+                    # foot of the normal from the centre (index space), then sample the
+                    # wall plane inside the cell on a grid of NSUB x NSUB points
+                    q0, q1, q2 = 0.5 + t * m0, 0.5 + t * m1, 0.5 + t * m2
+                    mn = np.sqrt(mm)
+                    u0, u1, u2 = m0 / mn, m1 / mn, m2 / mn
+                    # tangents: e_a x u normalised (a = the axis least aligned with u), u x t1
+                    if abs(u0) <= abs(u1) and abs(u0) <= abs(u2):
+                        t10, t11, t12 = 0.0, -u2, u1
+                    elif abs(u1) <= abs(u2):
+                        t10, t11, t12 = u2, 0.0, -u0
+                    else:
+                        t10, t11, t12 = -u1, u0, 0.0
+                    tn = np.sqrt(t10 * t10 + t11 * t11 + t12 * t12)
+                    t10, t11, t12 = t10 / tn, t11 / tn, t12 / tn
+                    t20, t21, t22 = _cross(u0, u1, u2, t10, t11, t12)
+                    cnt = 0
+                    sp = 0.0
+                    s0 = 0.0
+                    s1 = 0.0
+                    s2 = 0.0
+                    for a in range(NSUB):
+                        o1 = ((a + 0.5) / NSUB - 0.5) * 1.8
+                        for b in range(NSUB):
+                            o2 = ((b + 0.5) / NSUB - 0.5) * 1.8
+                            e0 = q0 + o1 * t10 + o2 * t20
+                            e1 = q1 + o1 * t11 + o2 * t21
+                            e2 = q2 + o1 * t12 + o2 * t22
+                            if e0 < 0.0 or e0 > 1.0 or e1 < 0.0 or e1 > 1.0 or e2 < 0.0 or e2 > 1.0:
+                                continue
+                            px = lo[0] + (i + e0) * h[0]
+                            py = lo[1] + (j + e1) * h[1]
+                            pz = lo[2] + (k + e2) * h[2]
+                            cnt += 1
+                            pw = pref + rho * (fx * (px - rx) + fy * (py - ry) + fz * (pz - rz))
+                            if pw > 0.0:
+                                sp += pw
+                                s0 += pw * px
+                                s1 += pw * py
+                                s2 += pw * pz
+                    if cnt == 0:
+                        px = lo[0] + (i + min(max(q0, 0.0), 1.0)) * h[0]
+                        py = lo[1] + (j + min(max(q1, 0.0), 1.0)) * h[1]
+                        pz = lo[2] + (k + min(max(q2, 0.0), 1.0)) * h[2]
+                        pw = pref + rho * (fx * (px - rx) + fy * (py - ry) + fz * (pz - rz))
+                        cnt = 1
+                        if pw > 0.0:
+                            sp, s0, s1, s2 = pw, pw * px, pw * py, pw * pz
+                    if sp > 0.0:
+                        pm = sp / cnt  # mean positive pressure over the patch
+                        F0, F1, F2 = pm * W0, pm * W1, pm * W2
+                        # moment: sum r_s p_s dA x n = (sum p_s r_s / cnt) x W
+                        e0, e1, e2 = _cross(s0 / cnt, s1 / cnt, s2 / cnt, W0, W1, W2)
                         part[i, 0] += F0
                         part[i, 1] += F1
                         part[i, 2] += F2
@@ -254,7 +299,11 @@ def wall_loads(
                                     continue
                                 fs = wgt * uc[e]
                                 e0, e1, e2 = _cross(
-                                    cx, cy, cz, fs if e == 0 else 0.0, fs if e == 1 else 0.0,
+                                    cx,
+                                    cy,
+                                    cz,
+                                    fs if e == 0 else 0.0,
+                                    fs if e == 1 else 0.0,
                                     fs if e == 2 else 0.0,
                                 )
                                 part[i, e] += fs

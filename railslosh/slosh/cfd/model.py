@@ -102,8 +102,12 @@ class CFDModel(SloshModel):
             mb = s.momentum_balance(state, p0, dt)
         else:
             mb = s.momentum_balance(state, s.momentum(), 1.0)
-        loads.extra.update({"mb_force_x": float(mb[0]), "mb_force_y": float(mb[1]),
-                            "mb_force_z": float(mb[2])})
+        mean = s.mean_loads() if p0 is not None else None
+        if mean is not None:
+            for q, c in enumerate("xyz"):
+                loads.extra[f"mean_force_{c}"] = float(mean[q])
+                loads.extra[f"mean_moment_{c}"] = float(mean[3 + q])
+        loads.extra.update({"mb_force_x": float(mb[0]), "mb_force_y": float(mb[1]), "mb_force_z": float(mb[2])})
         return loads
 
     def checkpoint(self) -> Any:
@@ -114,6 +118,10 @@ class CFDModel(SloshModel):
         """Back to a checkpoint."""
         self.solver.restore(saved["solver"])
         self._initialized = saved["init"]
+
+    def fields(self) -> dict[str, np.ndarray]:
+        """Cell-centred output fields (see CFDSolver.fields), for output.fields_interval."""
+        return self.solver.fields()
 
     def diagnostics(self) -> dict[str, float]:
         """cells, liquid_cells, time_steps, liquid_volume_drift_rel, us_per_cell_step, ..."""

@@ -74,7 +74,7 @@ def _theta(
     return min(max(th, theta_min), 1.0)
 
 
-@njit(parallel=True, cache=True)
+@njit(cache=True)
 def assemble_faces(
     d: int,
     cc: np.ndarray,
@@ -91,7 +91,7 @@ def assemble_faces(
     0; theta (interface distance from the liquid side) on liquid-gas faces, else 1."""
     n0, n1, n2 = coef.shape
     nd = cc.shape[d]
-    for a_ in prange(n0):
+    for a_ in range(n0):
         a = np.int64(a_)
         for b in range(n1):
             for c in range(n2):
@@ -117,7 +117,7 @@ def assemble_faces(
                     theta[a, b, c] = _theta(f, nrm, alpha, a, b, c, i0, j0, k0, d, -1.0, theta_min)
 
 
-@njit(parallel=True, cache=True)
+@njit(cache=True)
 def assemble_cells(
     cc: np.ndarray,
     ax: np.ndarray,
@@ -135,7 +135,7 @@ def assemble_cells(
 ) -> None:
     """Dirichlet (ghost-fluid) diagonal dd and total diagonal of A in every liquid cell."""
     nx, ny, nz = cc.shape
-    for i_ in prange(nx):
+    for i_ in range(nx):
         i = np.int64(i_)
         for j in range(ny):
             for l in range(nz):
@@ -158,17 +158,11 @@ def assemble_cells(
                     s += az[i, j, l + 1] * k[2] / tz[i, j, l + 1]
                 dd[i, j, l] = s
                 diag[i, j, l] = (
-                    s
-                    + cx[i, j, l]
-                    + cx[i + 1, j, l]
-                    + cy[i, j, l]
-                    + cy[i, j + 1, l]
-                    + cz[i, j, l]
-                    + cz[i, j, l + 1]
+                    s + cx[i, j, l] + cx[i + 1, j, l] + cy[i, j, l] + cy[i, j + 1, l] + cz[i, j, l] + cz[i, j, l + 1]
                 )
 
 
-@njit(parallel=True, cache=True)
+@njit(cache=True)
 def divergence_rhs(
     cc: np.ndarray,
     u: np.ndarray,
@@ -183,7 +177,7 @@ def divergence_rhs(
 ) -> None:
     """b = -scale * D u (integrated FAVOR divergence, m^3/s) in liquid cells, 0 elsewhere."""
     nx, ny, nz = cc.shape
-    for i_ in prange(nx):
+    for i_ in range(nx):
         i = np.int64(i_)
         for j in range(ny):
             for k in range(nz):
@@ -198,7 +192,7 @@ def divergence_rhs(
                 b[i, j, k] = -scale * dv
 
 
-@njit(parallel=True, cache=True)
+@njit(cache=True)
 def correct(
     d: int,
     q: np.ndarray,
@@ -211,7 +205,7 @@ def correct(
 ) -> None:
     """q = qs - (dt / rho) G p on the fluid d-faces (ghost-fluid gradient at the surface)."""
     n0, n1, n2 = q.shape
-    for a_ in prange(n0):
+    for a_ in range(n0):
         a = np.int64(a_)
         for b in range(n1):
             for c in range(n2):
@@ -239,9 +233,7 @@ def correct(
 
 
 @njit(parallel=True, cache=True)
-def apply_a(
-    x: np.ndarray, cx: np.ndarray, cy: np.ndarray, cz: np.ndarray, diag: np.ndarray, out: np.ndarray
-) -> None:
+def apply_a(x: np.ndarray, cx: np.ndarray, cy: np.ndarray, cz: np.ndarray, diag: np.ndarray, out: np.ndarray) -> None:
     """out = A x = diag x - sum_faces c x_nb."""
     nx, ny, nz = x.shape
     for i_ in prange(nx):
@@ -466,18 +458,17 @@ def restrict(rf: np.ndarray, bc: np.ndarray, r0: int, r1: int, r2: int) -> None:
 
 
 @njit(parallel=True, cache=True)
-def prolong_add(
-    xf: np.ndarray, xc: np.ndarray, diagf: np.ndarray, r0: int, r1: int, r2: int
-) -> None:
-    """xf += xc of the parent cell (piecewise-constant prolongation; the transpose of
-    :func:`restrict`), active cells only."""
+def prolong_add(xf: np.ndarray, xc: np.ndarray, diagf: np.ndarray, r0: int, r1: int, r2: int, omega: float) -> None:
+    """xf += omega xc of the parent cell (piecewise-constant prolongation, the transpose of
+    :func:`restrict`, with the over-correction omega that compensates its weakness; Braess
+    1995), active cells only."""
     n0, n1, n2 = xf.shape
     for a_ in prange(n0):
         a = np.int64(a_)
         for b in range(n1):
             for c in range(n2):
                 if diagf[a, b, c] != 0.0:
-                    xf[a, b, c] += xc[a // r0, b // r1, c // r2]
+                    xf[a, b, c] += omega * xc[a // r0, b // r1, c // r2]
 
 
 @njit(parallel=True, cache=True)
@@ -495,9 +486,7 @@ def dot(a: np.ndarray, b: np.ndarray, part: np.ndarray) -> float:
 
 
 @njit(parallel=True, cache=True)
-def cg_update(
-    x: np.ndarray, r: np.ndarray, p: np.ndarray, q: np.ndarray, alpha: float, part: np.ndarray
-) -> float:
+def cg_update(x: np.ndarray, r: np.ndarray, p: np.ndarray, q: np.ndarray, alpha: float, part: np.ndarray) -> float:
     """x += alpha p; r -= alpha q; return max |r|."""
     n0, n1, n2 = x.shape
     for i_ in prange(n0):
@@ -548,11 +537,11 @@ def max_abs(a: np.ndarray, part: np.ndarray) -> float:
     return m
 
 
-@njit(parallel=True, cache=True)
+@njit(cache=True)
 def mask_inactive(x: np.ndarray, diag: np.ndarray) -> None:
     """x = 0 where the cell carries no unknown."""
     n0, n1, n2 = x.shape
-    for i_ in prange(n0):
+    for i_ in range(n0):
         i = np.int64(i_)
         for j in range(n1):
             for k in range(n2):
@@ -594,11 +583,13 @@ class Poisson:
         coarse_sweeps: int = 20,
         theta_min: float = 1e-3,
         coarsest_cells: int = 64,
+        over_correction: float = 1.0,
     ) -> None:
         self.h = np.asarray(h, float)
         self.area = np.array([h[1] * h[2], h[0] * h[2], h[0] * h[1]])
         self.k = self.area / self.h  # a A_f / h for an open face
         self.theta_min = theta_min
+        self.omega = over_correction
         self.nu = smooth_sweeps
         self.nc = coarse_sweeps
         self.levels = [_Level(n)]
@@ -659,7 +650,7 @@ class Poisson:
         C = self.levels[lev + 1]
         restrict(L.r, C.b, *L.ratio)
         self._vcycle(lev + 1, C.b, C.x)
-        prolong_add(x, C.x, L.diag, *L.ratio)
+        prolong_add(x, C.x, L.diag, *L.ratio, self.omega)
         for _ in range(self.nu):
             smooth(x, b, *args, 1)
             smooth(x, b, *args, 0)
@@ -684,9 +675,7 @@ class Poisson:
         rmax = max_abs(r, part)
         self.iterations = 0
         if not np.isfinite(rmax):
-            raise NumericalError(
-                "non-finite pressure right-hand side", t, "reduce slosh.cfl or the exchange step"
-            )
+            raise NumericalError("non-finite pressure right-hand side", t, "reduce slosh.cfl or the exchange step")
         if rmax <= tol:
             return 0
         self.precondition(r, z)

@@ -50,7 +50,9 @@ class SolverSettings:
     max_substeps: int = 5000  # per exchange step: more means a CFL runaway
     gravity_number: float = 0.5
     viscous_number: float = 0.4
-    theta_min: float = 1e-3
+    theta_min: float = 1e-6
+    hysteresis: float = 0.1  # liquid cells turn gas below f = 0.5 - hysteresis
+    mean_loads: bool = True  # also average the wall loads over the sub-steps (extra)
     threads: int = 0  # numba threads; 0: one below parallel_cells cells, else all
     parallel_cells: int = 30000
 
@@ -58,9 +60,7 @@ class SolverSettings:
 class CFDSolver:
     """Liquid-only incompressible Navier-Stokes + VOF in the tank frame (see module doc)."""
 
-    def __init__(
-        self, grid: Grid, density: float, viscosity: float, settings: SolverSettings | None = None
-    ) -> None:
+    def __init__(self, grid: Grid, density: float, viscosity: float, settings: SolverSettings | None = None) -> None:
         self.grid = grid
         self.rho = float(density)
         self.mu = float(viscosity)
@@ -96,6 +96,8 @@ class CFDSolver:
         self.out3 = np.zeros(3)
         self.poisson = Poisson(n, self.h, theta_min=self.set.theta_min)
         # counters
+        self.load_sum = np.zeros(6)
+        self.load_time = 0.0
         self.steps = 0
         self.step_time = 0.0
         self.stage_time = dict.fromkeys(("setup", "momentum", "projection", "extrapolation", "vof"), 0.0)
@@ -125,8 +127,16 @@ class CFDSolver:
         g = np.asarray(g_eff, float)
         gh = g / np.linalg.norm(g)
         corners = np.array(
-            [[self.lo[0] + a * self.grid.n[0] * self.h[0], self.lo[1] + b * self.grid.n[1] * self.h[1],
-              self.lo[2] + c * self.grid.n[2] * self.h[2]] for a in (0, 1) for b in (0, 1) for c in (0, 1)]
+            [
+                [
+                    self.lo[0] + a * self.grid.n[0] * self.h[0],
+                    self.lo[1] + b * self.grid.n[1] * self.h[1],
+                    self.lo[2] + c * self.grid.n[2] * self.h[2],
+                ]
+                for a in (0, 1)
+                for b in (0, 1)
+                for c in (0, 1)
+            ]
         )
         lo_l, hi_l = float((corners @ gh).min()), float((corners @ gh).max())
         vc = self.grid.cell_volume
@@ -145,16 +155,19 @@ class CFDSolver:
                 hi_l = mid
             if hi_l - lo_l < 1e-15 * max(1.0, abs(mid)):
                 break
-        vof.fill_below_plane(self.f, self.lo, self.h, gh, 0.5 * (lo_l + hi_l))
+        level = 0.5 * (lo_l + hi_l)
+        vof.fill_below_plane(self.f, self.lo, self.h, gh, level)
         self.f *= self.vol > 0
+        self.cc[:] = 0
         for q in self.vel:
             q[:] = 0.0
         self.volume0 = self.liquid_volume()
-        return 0.5 * (lo_l + hi_l)
+        return level
 
     def set_fraction(self, f: np.ndarray) -> None:
         """Set the VOF field directly (velocity 0)."""
         self.f[:] = np.clip(f, 0.0, 1.0) * (self.vol > 0)
+        self.cc[:] = 0
         for q in self.vel:
             q[:] = 0.0
         self.volume0 = self.liquid_volume()
@@ -175,7 +188,7 @@ class CFDSolver:
         u, v, w = self.vel
         clock = time.perf_counter
         t0 = clock()
-        self.liquid_cells = vof.liquid_mask(self.f, self.vol, self.cc, self.part)
+        self.liquid_cells = vof.liquid_mask(self.f, self.vol, self.cc, self.part, s.hysteresis)
         vof.reconstruct(self.f, self.vol, self.nrm, self.alpha)
         for d in range(3):
             fluid_faces(d, self.cc, self.fr[d], self.mask[d])
@@ -184,8 +197,7 @@ class CFDSolver:
         al = np.ascontiguousarray(st.alpha, float)
         t1 = clock()
         for d in range(3):
-            predict(d, u, v, w, self.mask[d], self.star[d], self.lo, self.h, dt, self.nu,
-                    g, om, al, s.advect)
+            predict(d, u, v, w, self.mask[d], self.star[d], self.lo, self.h, dt, self.nu, g, om, al, s.advect)
         t2 = clock()
         self.poisson.assemble(self.cc, self.f, self.nrm, self.alpha, self.fr)
         divergence_rhs(self.cc, *self.star, *self.fr, self.area, self.rho / dt, self.b)
@@ -195,8 +207,16 @@ class CFDSolver:
         if not update_velocity:
             return
         for d in range(3):
-            correct(d, self.vel[d], self.star[d], self.mask[d], self.p, self.cc,
-                    self.poisson.thetas[d], dt / (self.rho * self.h[d]))
+            correct(
+                d,
+                self.vel[d],
+                self.star[d],
+                self.mask[d],
+                self.p,
+                self.cc,
+                self.poisson.thetas[d],
+                dt / (self.rho * self.h[d]),
+            )
         t3 = clock()
         for d in range(3):
             extrapolate(d, self.vel[d], self.mask[d], self.fr[d], self.k0[d], self.k1[d], s.layers)
@@ -225,6 +245,10 @@ class CFDSolver:
         """One sub-step of length dt under the (mid-step) tank state."""
         t0 = time.perf_counter()
         self._project(dt, state)
+        if self.set.mean_loads:
+            self._wall(state)
+            self.load_sum += dt * self.out9[:6]
+            self.load_time += dt
         self._advect_fraction(dt)
         self.t += dt
         self.steps += 1
@@ -257,8 +281,7 @@ class CFDSolver:
                 pos = self.lo + (np.array(idx) + 0.5) * self.h
                 pos[d] -= 0.5 * self.h[d]
                 raise NumericalError(
-                    f"non-finite velocity component {'uvw'[d]} at face {idx} "
-                    f"(r = {np.round(pos, 3).tolist()} m)",
+                    f"non-finite velocity component {'uvw'[d]} at face {idx} (r = {np.round(pos, 3).tolist()} m)",
                     self.t,
                     "reduce slosh.cfl or run.exchange_step; check the tank motion for spikes",
                 )
@@ -288,6 +311,8 @@ class CFDSolver:
     def _advance(self, motion: TankMotion) -> None:
         t_end = motion.t0 + motion.dt
         self.t = motion.t0
+        self.load_sum[:] = 0.0
+        self.load_time = 0.0
         done = 0
         while t_end - self.t > 1e-12 * max(1.0, abs(t_end)):
             remaining = t_end - self.t
@@ -296,9 +321,7 @@ class CFDSolver:
             if done + nsub > self.set.max_substeps:
                 sp = self.speeds()
                 d = int(np.argmax(sp / self.h))
-                idx = np.unravel_index(
-                    int(np.argmax(np.abs(self.vel[d]) * self.mask[d])), self.vel[d].shape
-                )
+                idx = np.unravel_index(int(np.argmax(np.abs(self.vel[d]) * self.mask[d])), self.vel[d].shape)
                 raise NumericalError(
                     f"CFL runaway: the time step fell to {dtmax:.3g} s (max |{'uvw'[d]}| = "
                     f"{sp[d]:.3g} m/s at face {tuple(int(x) for x in idx)})",
@@ -322,12 +345,8 @@ class CFDSolver:
 
     def loads(self, state: TankState) -> Loads:
         """Wall-pressure + shear force and moment about O (eqs. 24-25), liquid centroid."""
-        g = np.ascontiguousarray(state.g_eff, float)
-        om = np.ascontiguousarray(state.omega, float)
-        al = np.ascontiguousarray(state.alpha, float)
         with self._threaded():
-            _loads.wall_loads(self.f, self.cc, self.p, *self.vel, self.vol, *self.fr, self.lo,
-                              self.h, self.rho, self.mu, g, om, al, self.part9, self.out9)
+            self._wall(state)
         c = self.centroid()
         vol = self.liquid_volume()
         extra = {
@@ -337,6 +356,36 @@ class CFDSolver:
             "shear_z": float(self.out9[8]),
         }
         return Loads(self.out9[0:3].copy(), self.out9[3:6].copy(), c, extra)
+
+    def _wall(self, state: TankState) -> None:
+        """Wall loads into out9 (pressure + shear force, moment, shear)."""
+        g = np.ascontiguousarray(state.g_eff, float)
+        om = np.ascontiguousarray(state.omega, float)
+        al = np.ascontiguousarray(state.alpha, float)
+        _loads.wall_loads(
+            self.f,
+            self.cc,
+            self.p,
+            *self.vel,
+            self.vol,
+            *self.fr,
+            self.lo,
+            self.h,
+            self.rho,
+            self.mu,
+            g,
+            om,
+            al,
+            self.part9,
+            self.out9,
+        )
+
+    def mean_loads(self) -> np.ndarray | None:
+        """Wall force and moment averaged over the sub-steps of the last exchange step
+        (with ``mean_loads``), the counterpart of the momentum balance; else None."""
+        if self.load_time <= 0.0:
+            return None
+        return self.load_sum / self.load_time
 
     def momentum_balance(self, state: TankState, p_start: np.ndarray, dt: float) -> np.ndarray:
         """Force on the tank from the liquid's momentum balance over an exchange step:
@@ -350,6 +399,22 @@ class CFDSolver:
             - 2.0 * np.cross(om, P)
             - (P - p_start) / dt
         )
+
+    def fields(self) -> dict[str, np.ndarray]:
+        """Cell-centred fields for output (VTK etc.): ``fraction`` (liquid fraction of the
+        open volume), ``open`` (FAVOR volume fraction), ``pressure`` (Pa, 0 in gas),
+        ``velocity`` (3, nx, ny, nz) m/s tank frame (face averages), and the grid
+        ``origin`` (lo) and ``spacing`` (h), m."""
+        u, v, w = self.vel
+        vel = np.stack([0.5 * (u[1:] + u[:-1]), 0.5 * (v[:, 1:] + v[:, :-1]), 0.5 * (w[:, :, 1:] + w[:, :, :-1])])
+        return {
+            "fraction": self.f.copy(),
+            "open": self.vol.copy(),
+            "pressure": np.where(self.cc > 0, self.p, 0.0),
+            "velocity": vel * (self.f > 0),
+            "origin": self.lo.copy(),
+            "spacing": self.h.copy(),
+        }
 
     def diagnostics(self) -> dict[str, float]:
         """Summary figures (see the model's diagnostics)."""
@@ -373,6 +438,7 @@ class CFDSolver:
         return {
             "vel": tuple(q.copy() for q in self.vel),
             "f": self.f.copy(),
+            "cc": self.cc.copy(),
             "p": self.p.copy(),
             "t": self.t,
             "steps": self.steps,
@@ -386,6 +452,7 @@ class CFDSolver:
         for q, s in zip(self.vel, saved["vel"], strict=True):
             q[:] = s
         self.f[:] = saved["f"]
+        self.cc[:] = saved["cc"]
         self.p[:] = saved["p"]
         self.t = saved["t"]
         self.steps = saved["steps"]

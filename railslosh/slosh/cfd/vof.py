@@ -44,15 +44,10 @@ def _sz_volume(m1: float, m2: float, m3: float, a: float) -> float:
     if a < m2:
         return a * (a - m1) / (2.0 * m2 * m3) + m1 * m1 / (6.0 * m2 * m3)
     if a < min(m12, m3):
-        return (a * a * (3.0 * m12 - a) + m1 * m1 * (m1 - 3.0 * a) + m2 * m2 * (m2 - 3.0 * a)) / (
-            6.0 * m1 * m2 * m3
-        )
+        return (a * a * (3.0 * m12 - a) + m1 * m1 * (m1 - 3.0 * a) + m2 * m2 * (m2 - 3.0 * a)) / (6.0 * m1 * m2 * m3)
     if m3 < m12:
         return (
-            a * a * (3.0 - 2.0 * a)
-            + m1 * m1 * (m1 - 3.0 * a)
-            + m2 * m2 * (m2 - 3.0 * a)
-            + m3 * m3 * (m3 - 3.0 * a)
+            a * a * (3.0 - 2.0 * a) + m1 * m1 * (m1 - 3.0 * a) + m2 * m2 * (m2 - 3.0 * a) + m3 * m3 * (m3 - 3.0 * a)
         ) / (6.0 * m1 * m2 * m3)
     return (2.0 * a - m12) / (2.0 * m3)
 
@@ -333,12 +328,12 @@ def sweep_update(
                 f[i, j, k] += df / vol[i, j, k]
 
 
-@njit(parallel=True, cache=True)
+@njit(cache=True)
 def clip_fraction(f: np.ndarray, vol: np.ndarray, out: np.ndarray) -> float:
     """Clip f to [0, 1]; return the clipped liquid volume (in cell volumes, signed: > 0
     when liquid was removed). ``out`` (nx,) is scratch."""
     nx, ny, nz = f.shape
-    for i_ in prange(nx):
+    for i_ in range(nx):
         i = np.int64(i_)
         s = 0.0
         for j in range(ny):
@@ -354,17 +349,21 @@ def clip_fraction(f: np.ndarray, vol: np.ndarray, out: np.ndarray) -> float:
     return out[:nx].sum()
 
 
-@njit(parallel=True, cache=True)
-def liquid_mask(f: np.ndarray, vol: np.ndarray, cc: np.ndarray, cnt: np.ndarray) -> int:
-    """cc = 1 where the cell is liquid for the pressure solve (f >= 1/2, open); returns
-    the number of liquid cells. ``cnt`` (nx,) is scratch."""
+@njit(cache=True)
+def liquid_mask(f: np.ndarray, vol: np.ndarray, cc: np.ndarray, cnt: np.ndarray, hysteresis: float) -> int:
+    """Update cc, the cells that are liquid in the pressure solve: a gas cell becomes liquid
+    at f >= 1/2, a liquid cell turns gas below 1/2 - hysteresis (a surface lying on the cell
+    centres would otherwise flip cells every step, which feeds a ghost-fluid instability).
+    Returns the number of liquid cells. ``cnt`` (nx,) is scratch."""
     nx, ny, nz = f.shape
-    for i_ in prange(nx):
+    lo = 0.5 - hysteresis
+    for i_ in range(nx):
         i = np.int64(i_)
         s = 0
         for j in range(ny):
             for k in range(nz):
-                if f[i, j, k] >= 0.5 and vol[i, j, k] > 0.0:
+                fc = f[i, j, k]
+                if vol[i, j, k] > 0.0 and (fc >= 0.5 or (cc[i, j, k] and fc >= lo)):
                     cc[i, j, k] = 1
                     s += 1
                 else:
@@ -374,9 +373,7 @@ def liquid_mask(f: np.ndarray, vol: np.ndarray, cc: np.ndarray, cnt: np.ndarray)
 
 
 @njit(cache=True)
-def fill_below_plane(
-    f: np.ndarray, lo: np.ndarray, h: np.ndarray, g: np.ndarray, level: float
-) -> None:
+def fill_below_plane(f: np.ndarray, lo: np.ndarray, h: np.ndarray, g: np.ndarray, level: float) -> None:
     """f = fraction of each cell where g . r >= level (the liquid under unit gravity g at
     the given level; the tank API's convention), exact for the plane."""
     nx, ny, nz = f.shape

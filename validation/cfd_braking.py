@@ -1,0 +1,61 @@
+"""Symmetric straight braking of the box tank (validation-data.md section 4).
+
+The 12.5 x 2.57 x 2.57 m box, half full of water, decelerates as
+a(t) = 0.49 (1 - exp(-t)) m/s^2 (the paper's brake ramp, Table 2 at 50 %). Straight
+braking of a symmetric tank must give no lateral force and no roll / yaw moment: the
+script prints max(|F_y|, |M_x|, |M_z|) / |F_x| (target < 1e-6), the force history against
+the rigid-liquid value m a(t) and the liquid volume drift.
+
+    python validation/cfd_braking.py [--cells 20000] [--time 10]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from railslosh.slosh.base import TankMotion, TankState
+from railslosh.slosh.cfd import CFDModel, box_grid
+
+G = 9.81
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description="CFD symmetric straight braking")
+    ap.add_argument("--cells", type=int, default=20000)
+    ap.add_argument("--time", type=float, default=10.0)
+    a = ap.parse_args()
+
+    def st(t: float) -> TankState:
+        return TankState(np.array([0.49 * (1 - np.exp(-t)), 0.0, G]), np.zeros(3), np.zeros(3))
+
+    model = CFDModel(box_grid(12.5, 2.57, 2.57, cells=a.cells), 0.5, 1000.0, 1e-3, G)
+    model.initialize(st(0.0))
+    dt = 0.01
+    worst = 0.0
+    c0 = time.perf_counter()
+    print("   t s    F_x kN   m a(t) kN   F_x/(m a)   F_mom,x kN")
+    for i in range(int(round(a.time / dt))):
+        t1 = (i + 1) * dt
+        loads = model.advance(TankMotion(i * dt, dt, st(i * dt), st(t1)))
+        if abs(loads.force[0]) > 1.0:
+            r = max(abs(loads.force[1]), abs(loads.moment[0]), abs(loads.moment[2]))
+            worst = max(worst, r / abs(loads.force[0]))
+        if (i + 1) % 100 == 0:
+            ma = model.mass * st(t1).g_eff[0]
+            print(
+                f"{t1:6.1f}  {loads.force[0] / 1e3:8.3f}   {ma / 1e3:8.3f}    {loads.force[0] / ma:7.4f}"
+                f"     {loads.extra['mb_force_x'] / 1e3:8.3f}"
+            )
+    d = model.diagnostics()
+    print(f"grid {model.solver.grid.n}: max(|F_y|, |M_x|, |M_z|)/|F_x| = {worst:.2e} (target < 1e-6)")
+    print(
+        f"volume drift {d['liquid_volume_drift_rel']:+.2e}, {d['time_steps']:.0f} steps, "
+        f"{d['us_per_cell_step']:.2f} us/cell/step, wall {time.perf_counter() - c0:.0f} s"
+    )
+
+
+if __name__ == "__main__":
+    main()
