@@ -7,7 +7,6 @@ allowed; no output directory is created before the scenario has been validated.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from pathlib import Path
