@@ -82,8 +82,18 @@ def _summary_table(summary: dict, out: Path | None) -> None:
         con.print(f"results in {out}/ (summary.json, timeseries.nc, timeseries.csv, scenario.toml, figures/)")
 
 
+def _interrupt(signum, frame) -> None:
+    raise KeyboardInterrupt
+
+
 def cmd_run(args) -> int:
+    import signal
+
     from .io.results import write_run
+
+    # Ctrl-C (even where a parent shell ignores it) and SIGTERM stop the run cleanly
+    signal.signal(signal.SIGINT, _interrupt)
+    signal.signal(signal.SIGTERM, _interrupt)
     from .scenario import load_scenario
     from .simulation import simulate
 

@@ -6,6 +6,9 @@ Schemes are data in ``SCHEMES``; the tests run over all of them.
   (creep time constants ~1e-4 s, falling towards 1e-6 s at standstill; ~300 Hz wheelset modes).
 (scipy's BDF is not offered: its higher orders are not A-stable, and on the lightly damped
 ~300 Hz wheelset modes it took ~400,000 steps for the 80 s run that Radau does in ~500.)
+- ``ros23``: Shampine & Reichelt's Rosenbrock 2(3) (MATLAB ode23s): L-stable, one LU and no
+  Newton iteration per step; with the wagon's fused Numba step it costs ~30 us a step, which
+  makes it the fast choice for coupled runs whose exchange step bounds every step.
 - ``rk4``: the paper's classical fourth-order Runge-Kutta, with automatic sub-stepping: the
   step is 90 % of RK4's stability limit (2.78 / spectral radius of the Jacobian, re-estimated
   every ``jac_interval`` steps), capped by ``max_step``. Explicit, so at standstill it needs
@@ -87,6 +90,76 @@ class RK4(OdeSolver):
         return _HermiteDense(t0, self.t, y0, self.y, f0, self.f)
 
 
+def _ros23_numpy(fun, jac):
+    """The ode23s step (see ``wagon.kernels.ros23_step``) for any fun(t, y), jac(t, y)."""
+    from scipy.linalg import lu_factor, lu_solve
+
+    d = 1.0 / (2.0 + np.sqrt(2.0))
+    e32 = 6.0 + np.sqrt(2.0)
+
+    def step(t, y, f0, h):
+        J = np.asarray(jac(t, y))
+        dt = 1e-7 * max(1.0, abs(t))
+        T = (fun(t + dt, y) - f0) / dt
+        lu = lu_factor(np.eye(len(y)) - h * d * J)
+        k1 = lu_solve(lu, f0 + h * d * T)
+        f1 = fun(t + 0.5 * h, y + 0.5 * h * k1)
+        k2 = lu_solve(lu, f1 - k1) + k1
+        y_new = y + h * k2
+        f2 = fun(t + h, y_new)
+        k3 = lu_solve(lu, f2 - e32 * (k2 - f1) - 2.0 * (k1 - f0) + h * d * T)
+        return y_new, f2, (h / 6.0) * (k1 - 2.0 * k2 + k3)
+
+    return step
+
+
+class ROS23(OdeSolver):
+    """Shampine & Reichelt's L-stable Rosenbrock 2(3) pair (MATLAB's ode23s), adaptive.
+
+    One LU per step, no Newton iterations. ``step_kernel(t, y, f0, h) -> (y_new, f_new, err)``
+    may supply a fused (Numba) step; otherwise fun and jac are used.
+    """
+
+    def __init__(self, fun, t0, y0, t_bound, jac=None, rtol=1e-6, atol=1e-9, first_step=None,
+                 max_step=np.inf, step_kernel=None, vectorized=False, **_):
+        super().__init__(fun, t0, y0, t_bound, vectorized)
+        if jac is None:
+            raise ValueError("ROS23 needs the Jacobian")
+        self.rtol, self.atol, self.max_step = rtol, atol, max_step
+        self._step = step_kernel or _ros23_numpy(self.fun, jac)
+        self.f = self.fun(self.t, self.y)
+        self.h_abs = first_step or 1e-4
+        self.h_prev = None
+
+    def _step_impl(self):
+        t, y, f = self.t, self.y, self.f
+        h = min(self.h_abs, self.max_step, abs(self.t_bound - t))
+        for _ in range(60):
+            y_new, f_new, err = self._step(t, y, f, h)
+            scale = self.atol + self.rtol * np.maximum(np.abs(y), np.abs(y_new))
+            en = float(np.sqrt(np.mean((err / scale) ** 2)))
+            if np.isfinite(en) and en <= 1.0:
+                break
+            h *= 0.2 if not np.isfinite(en) else max(0.2, 0.9 * en ** (-1.0 / 3.0))
+            if h < 1e-14 * max(1.0, abs(t)):
+                return False, "step size too small"
+        else:
+            return False, "too many rejected steps"
+        self._old = (t, y, f)
+        self.t = t + h if abs(self.t_bound - (t + h)) > 1e-14 * max(1.0, abs(t)) else self.t_bound
+        self.y, self.f, self.h_prev = y_new, f_new, h
+        self.h_abs = h * min(5.0, 0.9 * max(en, 1e-10) ** (-1.0 / 3.0))
+        return True, None
+
+    @property
+    def step_size(self):
+        return self.h_prev
+
+    def _dense_output_impl(self):
+        t0, y0, f0 = self._old
+        return _HermiteDense(t0, self.t, y0, self.y, f0, self.f)
+
+
 @dataclass(frozen=True)
 class Scheme:
     """A registered integrator: name, solver class, whether it is implicit."""
@@ -100,14 +173,19 @@ class Scheme:
 SCHEMES: dict[str, Scheme] = {
     "radau": Scheme("radau", Radau, True, "Radau IIA order 5 (scipy), adaptive, implicit"),
     "rk4": Scheme("rk4", RK4, False, "classical Runge-Kutta 4, step from the stability limit"),
+    "ros23": Scheme("ros23", ROS23, True, "Rosenbrock 2(3) (ode23s), adaptive, L-stable, one LU per step"),
 }
 
 
 def make_solver(name: str, fun: Callable, t0: float, y0: np.ndarray, t_bound: float,
                 jac: Callable | None, rtol: float, atol: float, first_step: float | None = None,
-                max_step: float = np.inf) -> OdeSolver:
-    """Build the registered solver ``name`` over [t0, t_bound]."""
+                max_step: float = np.inf, step_kernel: Callable | None = None) -> OdeSolver:
+    """Build the registered solver ``name`` over [t0, t_bound] (``step_kernel``: a fused
+    step for ``ros23``)."""
     s = SCHEMES[name]
+    if name == "ros23":
+        return ROS23(fun, t0, y0, t_bound, jac=jac, rtol=rtol, atol=atol, first_step=first_step,
+                     max_step=max_step, step_kernel=step_kernel)
     if s.implicit:
         kw = {"rtol": rtol, "atol": atol, "jac": jac, "max_step": max_step}
         if first_step is not None:

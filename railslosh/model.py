@@ -86,8 +86,8 @@ class CoupledModel:
 
     def _new_solver(self, t_bound: float):
         r = self.sc.run
-        return make_solver(r.integrator, self.wagon.rhs, self.t, self.y, t_bound, self.wagon.jac,
-                           r.rtol, r.atol, first_step=self._h)
+        return make_solver(r.integrator, self.wagon.rhs, self.t, self.y, t_bound, self.wagon.jac_fast,
+                           r.rtol, r.atol, first_step=self._h, step_kernel=self.wagon.ros23_step)
 
     def _watch_stop(self, solver) -> None:
         """Record the first time the speed falls below run.stop_speed (dense output root)."""
@@ -130,9 +130,9 @@ class CoupledModel:
         """Advance wagon and liquid from t to t + dt."""
         t1 = self.t + dt
         if not self.exchanging:
-            if self._solver is None:
-                self._solver = self._new_solver(self.sc.run.end_time + 10 * dt)
-            self.y = self._integrate_to(self._solver, t1)
+            # land on every exchange step (no dense-output states: the creep's stiffness at
+            # low speed amplifies interpolation errors in the sampled accelerations)
+            self.y = self._integrate_to(self._extend_solver(t1), t1)
             self.t = t1
             return
         start = self.tank_state(self.y, self.wagon.rhs(self.t, self.y))

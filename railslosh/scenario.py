@@ -117,6 +117,7 @@ class SloshConfig(BaseModel):
     model_config = _CFG
     model: Literal["none", "rigid", "quasi_static", "mechanical", "cfd"] = Field("rigid", description="Liquid model: 'none' (empty tank), 'rigid' (frozen liquid), 'quasi_static', 'mechanical' (spring-mass analogue of the linear modes), 'cfd' (3-D Navier-Stokes + VOF).")
     modes: int = Field(3, ge=1, le=20, description="Number of sloshing modes per direction in the mechanical analogue; 1 .. 20.")
+    modal_resolution: float | None = Field(None, gt=0, le=1, description="Cell edge of the modal-analysis grid behind the mechanical analogue, m; 0 < h <= 1. Empty: tank height / 25 (default tank: first-mode frequency within 0.02 % and third within 0.3 % of the finer grid of 'railslosh modes', in 0.2 s instead of 3.6 s).")
     cells: int = Field(132352, ge=1000, le=20_000_000, description="CFD: target number of cells over the tank's bounding box; 1000 .. 2e7 (the paper: 81900 / 132352 / 211276).")
     cell_size: float | None = Field(None, gt=0, description="CFD: cube cell edge, m; overrides 'cells' when given.")
     cfl: float = Field(0.4, gt=0, le=1, description="CFD: target CFL number of the adaptive time step, dimensionless; 0 < cfl <= 1.")
@@ -139,7 +140,7 @@ class RunConfig(BaseModel):
     initial_speed: float = Field(5.0, ge=0, le=100, description="Initial forward speed, m/s; 0 .. 100 (the paper: 5).")
     end_time: float = Field(80.0, gt=0, le=36000, description="Simulated time, s; 0 < end_time <= 36000 (the paper: 80).")
     exchange_step: float = Field(0.01, gt=0, le=1, description="Coupling (and output) interval, s; 0 < exchange_step <= 1 (the paper: 0.01).")
-    integrator: Literal["radau", "rk4"] = Field("radau", description="Wagon integrator: 'radau' (Radau IIA, implicit, default: the model is stiff) or 'rk4' (the paper's classical Runge-Kutta, automatically sub-stepped to its stability limit; slow at standstill, where the creep time constant falls to ~1e-6 s).")
+    integrator: Literal["radau", "ros23", "rk4"] = Field("ros23", description="Wagon integrator: 'ros23' (default: L-stable Rosenbrock 2(3), MATLAB's ode23s, with a fused Numba step; the model is stiff), 'radau' (Radau IIA order 5, scipy), or 'rk4' (the paper's classical Runge-Kutta, automatically sub-stepped to its stability limit; slow at standstill, where the creep time constant falls to ~1e-6 s).")
     rtol: float = Field(1e-6, gt=0, lt=1, description="Relative tolerance of the adaptive wagon integrators, dimensionless; 0 < rtol < 1.")
     atol: float = Field(1e-9, gt=0, lt=1, description="Absolute tolerance of the adaptive wagon integrators (in state units: m, rad, m/s, rad/s); 0 < atol < 1.")
     stop_speed: float = Field(1e-3, gt=0, le=1, description="Speed below which the wagon counts as stopped, m/s; 0 < stop_speed <= 1 (1 mm/s).")

@@ -119,3 +119,23 @@ def test_docs_scenario_reference_is_current():
 
     doc = Path(__file__).resolve().parents[1] / "docs" / "scenario.md"
     assert doc.read_text() == reference_markdown(), "run: python -m railslosh.scenario"
+
+
+def test_sigint_stops_cleanly(tmp_path):
+    """A real SIGINT to `railslosh run`: exit 130, partial results, summary complete = false."""
+    import signal
+    import time
+
+    out = tmp_path / "sig"
+    p = subprocess.Popen([sys.executable, "-m", "railslosh.cli", "run", EXAMPLE, "--out", str(out),
+                          "--set", "run.end_time=36000", "--set", "output.figures=false"],
+                         stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True)
+    first = p.stderr.readline()  # the progress log's first line: the time loop has started
+    assert "t =" in first
+    time.sleep(1.0)
+    p.send_signal(signal.SIGINT)
+    p.communicate(timeout=60)
+    assert p.returncode == 130
+    s = json.loads((out / "summary.json").read_text())
+    assert s["complete"] is False and s["interrupted"] is True
+    assert (out / "timeseries.nc").is_file()

@@ -85,12 +85,14 @@ def test_naive_iterated_converges_to_monolithic_rigid():
     """Iterated to convergence (Aitken), the partitioned naive exchange of the *total* liquid
     load through the frame transformations reproduces the monolithic rigid-cargo run, with
     the second-order error of the load's linear interpolation in the exchange step:
-    measured 1.3e-4 at dt = 0.01 s; halving dt divides it by about 4."""
+    halving dt divides it by about 4. (Radau: with the 2nd-order default integrator the
+    iteration stalls in the exchange step that holds the stop.)"""
     end = 10.0
-    mono = railslosh.simulate(_sc(slosh={"model": "rigid"}, run={"end_time": end})).summary
+    mono = railslosh.simulate(_sc(slosh={"model": "rigid"}, run={"end_time": end, "integrator": "radau"})).summary
     err = []
     for dt in (0.02, 0.01):
-        part = railslosh.simulate(_sc(slosh={"model": "rigid"}, run={"end_time": end, "exchange_step": dt},
+        part = railslosh.simulate(_sc(slosh={"model": "rigid"}, run={"end_time": end, "exchange_step": dt,
+                                                                     "integrator": "radau"},
                                       coupling={"scheme": "naive", "iterations": 30, "tolerance": 1e-10})).summary
         assert part["complete"], part.get("error")
         err.append(abs(part["stopping_distance_m"] / mono["stopping_distance_m"] - 1))
@@ -105,9 +107,12 @@ def test_rigid_through_exchange_loop_equals_monolithic(monkeypatch):
     from railslosh.slosh.rigid import RigidCargo
 
     mono = railslosh.simulate(_sc(slosh={"model": "rigid"}, run={"end_time": 10.0})).summary
+    calls = []
+    advance = RigidCargo.advance
     monkeypatch.setattr(RigidCargo, "exchanges", True)
+    monkeypatch.setattr(RigidCargo, "advance", lambda self, m: calls.append(1) or advance(self, m))
     coupled = railslosh.simulate(_sc(slosh={"model": "rigid"}, run={"end_time": 10.0})).summary
-    assert coupled["wagon_steps"] > 1000 > mono["wagon_steps"]  # it really went through the loop
+    assert len(calls) == 1000  # it really went through the exchange loop
     assert abs(coupled["stopping_distance_m"] / mono["stopping_distance_m"] - 1) < 1e-6
 
 

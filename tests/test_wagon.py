@@ -190,3 +190,20 @@ def test_kernel_matches_numpy_forces(law):
     w.ext = 100.0 * rng.standard_normal(L.N_DOF)
     a, b = w.rhs(2.0, y), w.rhs_numpy(2.0, y)
     assert np.allclose(a, b, rtol=1e-10, atol=1e-9 * np.abs(b).max())
+
+
+def test_numba_lu_and_jacobian_match_reference():
+    from railslosh.wagon import kernels
+
+    rng = np.random.default_rng(3)
+    A = rng.standard_normal((44, 44)) + 10 * np.eye(44)
+    b = rng.standard_normal(44)
+    LU = A.copy()
+    piv = kernels.lu_factor(LU)
+    assert np.allclose(kernels.lu_solve(LU, piv, b), np.linalg.solve(A, b), rtol=1e-12, atol=1e-12)
+    sc, w = wagon(half_cylinder_cargo())
+    q = w.equilibrium()
+    y = np.concatenate([q, np.zeros(L.N_DOF)])
+    y[L.N_DOF + L.X] = 4.0
+    y[L.N_DOF + L.BETA_W] = 4.0 / sc.wagon.r_w * (1 - 1e-3)
+    assert np.allclose(w.jac_fast(3.0, y), w.jac(3.0, y), rtol=1e-12, atol=1e-6)

@@ -36,7 +36,7 @@ def main() -> None:
     dt = 0.01
     worst = 0.0
     c0 = time.perf_counter()
-    print("   t s    F_x kN   m a(t) kN   F_x/(m a)   F_mom,x kN")
+    print("   t s    F_x kN   m a(t) kN   F_x/(m a)   F_x mean kN   F_mom,x kN")
     for i in range(int(round(a.time / dt))):
         t1 = (i + 1) * dt
         loads = model.advance(TankMotion(i * dt, dt, st(i * dt), st(t1)))
@@ -47,7 +47,7 @@ def main() -> None:
             ma = model.mass * st(t1).g_eff[0]
             print(
                 f"{t1:6.1f}  {loads.force[0] / 1e3:8.3f}   {ma / 1e3:8.3f}    {loads.force[0] / ma:7.4f}"
-                f"     {loads.extra['mb_force_x'] / 1e3:8.3f}"
+                f"     {loads.extra['mean_force_x'] / 1e3:8.3f}     {loads.extra['mb_force_x'] / 1e3:8.3f}"
             )
     d = model.diagnostics()
     print(f"grid {model.solver.grid.n}: max(|F_y|, |M_x|, |M_z|)/|F_x| = {worst:.2e} (target < 1e-6)")

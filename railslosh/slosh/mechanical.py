@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 from scipy.linalg import expm
 
-from .base import Loads, RigidBody, SloshModel, TankMotion, TankState, register, rigid_loads
+from .base import Loads, RigidBody, SloshModel, TankMotion, TankState, cross, register, rigid_loads
 from .modal import ModalResult, compute_modes
 from .rigid import frozen_liquid
 
@@ -122,8 +122,12 @@ class MechanicalModel(SloshModel):
 
     @classmethod
     def from_scenario(cls, scenario, tank) -> MechanicalModel:
-        """The model of ``scenario`` (liquid, slosh.modes, run.gravity) in ``tank``."""
-        return cls.from_config(tank, scenario.liquid, scenario.slosh, scenario.run.gravity)
+        """The model of ``scenario`` (liquid, slosh.modes, slosh.modal_resolution, run.gravity)."""
+        res = scenario.slosh.modal_resolution
+        if res is None:
+            lo, hi = tank.bounds()
+            res = float(hi[2] - lo[2]) / 25.0
+        return cls.from_config(tank, scenario.liquid, scenario.slosh, scenario.run.gravity, resolution=res)
 
     # ------------------------------------------------------------------ dynamics
 
@@ -201,13 +205,16 @@ class MechanicalModel(SloshModel):
         if self.m.size:
             acc = self.accelerations(state)
             force -= (self.m * acc) @ self.e
-            moment += (self.m * self.d) @ np.cross(self.e, g) - (self.m * acc) @ self.pxe
+            e = self.e
+            exg = np.column_stack((e[:, 1] * g[2] - e[:, 2] * g[1], e[:, 2] * g[0] - e[:, 0] * g[2],
+                                   e[:, 0] * g[1] - e[:, 1] * g[0]))  # e x g (np.cross is slow here)
+            moment += (self.m * self.d) @ exg - (self.m * acc) @ self.pxe
         first = (self.m * self.d) @ self.e if self.m.size else np.zeros(3)
         gz = float(g[2])
         if gz > 0 and np.any(self.static_corr):
             res = self.static_corr * g / gz
             res[2] = 0.0
-            moment += np.cross(res, g)
+            moment += cross(res, g)
             first = first + res
         mass = self.frozen.mass
         centroid = self.frozen.centroid + first / mass if mass > 0 else base.centroid

@@ -1,9 +1,12 @@
-"""Numba kernel of the wagon's right-hand side (arrays and scalars only).
+"""Numba kernels of the wagon: right-hand side, Jacobian, and a fused Rosenbrock step.
 
 The same pointwise laws as ``contact.py`` / ``brake.py`` (Hertz, regularised creepage,
-linear or Shen-Hedrick-Elkins creep, tanh friction brake), fused into one loop-free pass so
-that the implicit integrator's many right-hand-side calls cost microseconds, not the ~100 us
-of the numpy version. ``tests/test_wagon.py`` checks it against the numpy path.
+linear or Shen-Hedrick-Elkins creep, tanh friction brake) and the same external-load ramp
+as ``WagonModel.ext_at``, fused so that one call costs microseconds instead of the ~100 us of
+the numpy version (``tests/test_wagon.py`` checks them against each other).
+
+Parameters travel as one float array ``pf`` (layout ``PF`` below) plus the model's arrays:
+arrays and scalars only, no objects.
 """
 
 from __future__ import annotations
@@ -13,12 +16,30 @@ import math
 import numpy as np
 from numba import njit
 
+# layout of the float parameter array
+PF = ("l_p", "C_H", "r_w", "f_creep", "v_reg", "mu", "omega0", "brake_T", "brake_tau", "brake_t0",
+      "ext_t0", "ext_t1", "saturating")
+
 
 @njit(cache=True)
-def rhs_kernel(q, v, Qg, Ktot, C, Minv, ext, zw, phw, bw, l_p, C_H, r_w, f_creep, v_reg,
-               saturating, mu, t_cmd, omega0, out):
-    """out[:n] = v, out[n:] = Minv @ Q(q, v) (see ``WagonModel.forces``)."""
-    n = q.shape[0]
+def _ext_cmd(t, pf, ext1, dext):
+    t0, t1 = pf[10], pf[11]
+    s = 0.0
+    if t1 > t0:
+        s = min(max((t1 - t) / (t1 - t0), 0.0), 1.0)
+    cmd = 0.0
+    if t > pf[9] and pf[7] != 0.0:
+        cmd = pf[7] * (1.0 - math.exp(-(t - pf[9]) / pf[8]))
+    return ext1 + s * dext, cmd
+
+
+@njit(cache=True)
+def rhs(t, y, pf, Qg, Ktot, C, Minv, ext1, dext, zw, phw, bw):
+    """dy/dt of y = [q, q'] (see ``WagonModel.forces``)."""
+    n = Qg.shape[0]
+    q, v = y[:n], y[n:]
+    ext, cmd = _ext_cmd(t, pf, ext1, dext)
+    l_p, C_H, r_w, f_creep, v_reg, mu, omega0 = pf[0], pf[1], pf[2], pf[3], pf[4], pf[5], pf[6]
     Q = Qg - Ktot @ q - C @ v + ext
     s = math.sqrt(v[0] * v[0] + v_reg * v_reg)
     total_creep = 0.0
@@ -33,7 +54,7 @@ def rhs_kernel(q, v, Qg, Ktot, C, Minv, ext, zw, phw, bw, l_p, C_H, r_w, f_creep
         Q[phw[j]] -= l_p * (Pr - Pl)
         xi = (v[0] - r_w * v[bw[j]]) / s
         lin = -f_creep * xi
-        if saturating:
+        if pf[12] > 0.5:
             Fs = 0.0
             for P in (Pl, Pr):
                 mn = max(mu * P, 1e-9)
@@ -42,18 +63,121 @@ def rhs_kernel(q, v, Qg, Ktot, C, Minv, ext, zw, phw, bw, l_p, C_H, r_w, f_creep
         else:
             Fs = 2.0 * lin
         total_creep += Fs
-        Q[bw[j]] -= r_w * Fs + t_cmd * math.tanh(v[bw[j]] / omega0)
+        Q[bw[j]] -= r_w * Fs + cmd * math.tanh(v[bw[j]] / omega0)
     Q[0] += total_creep
+    out = np.empty(2 * n)
     out[:n] = v
     out[n:] = Minv @ Q
     return out
 
 
-def warm_up() -> None:
-    """Compile (or load from cache) the kernel once."""
-    n = 22
-    z = np.zeros(n)
-    eye = np.eye(n)
-    idx = np.array([10, 13, 16, 19])
-    rhs_kernel(z, z, z, eye, eye, eye, z, idx, idx + 1, idx + 2, 0.8, 1e9, 0.5, 1e7, 0.01,
-               False, 0.3, 0.0, 1e-3, np.zeros(2 * n))
+@njit(cache=True)
+def jac(t, y, pf, Qg, Ktot, C, Minv, ext1, dext, zw, phw, bw):
+    """d(rhs)/dy (the saturating law's dependence on the wheel load left out)."""
+    n = Qg.shape[0]
+    q, v = y[:n], y[n:]
+    _, cmd = _ext_cmd(t, pf, ext1, dext)
+    l_p, C_H, r_w, f_creep, v_reg, mu, omega0 = pf[0], pf[1], pf[2], pf[3], pf[4], pf[5], pf[6]
+    Jq = -Ktot.copy()
+    Jv = -C.copy()
+    s = math.sqrt(v[0] * v[0] + v_reg * v_reg)
+    for j in range(zw.shape[0]):
+        z, ph = q[zw[j]], q[phw[j]]
+        dl, dr = z - l_p * ph, z + l_p * ph
+        kl = 1.5 * C_H * math.sqrt(dl) if dl > 0.0 else 0.0
+        kr = 1.5 * C_H * math.sqrt(dr) if dr > 0.0 else 0.0
+        Jq[zw[j], zw[j]] -= kl + kr
+        Jq[zw[j], phw[j]] -= l_p * (kr - kl)
+        Jq[phw[j], zw[j]] -= l_p * (kr - kl)
+        Jq[phw[j], phw[j]] -= l_p * l_p * (kl + kr)
+        slip = v[0] - r_w * v[bw[j]]
+        xi = slip / s
+        dxi_dv = 1.0 / s - slip * v[0] / (s * s * s)
+        dxi_dw = -1.0 / s
+        lin = -f_creep * xi
+        if pf[12] > 0.5:
+            dF = 0.0
+            Pl = C_H * dl * math.sqrt(dl) if dl > 0.0 else 0.0
+            Pr = C_H * dr * math.sqrt(dr) if dr > 0.0 else 0.0
+            for P in (Pl, Pr):
+                mn = max(mu * P, 1e-9)
+                u = abs(lin) / mn
+                if u < 3.0:
+                    dF += -f_creep * (1.0 - 2.0 * u / 3.0 + u * u / 9.0)
+        else:
+            dF = -2.0 * f_creep
+        Jv[0, 0] += dF * dxi_dv
+        Jv[0, bw[j]] += dF * dxi_dw * r_w
+        Jv[bw[j], 0] -= r_w * dF * dxi_dv
+        th = math.tanh(v[bw[j]] / omega0)
+        Jv[bw[j], bw[j]] -= r_w * dF * dxi_dw * r_w + cmd * (1.0 - th * th) / omega0
+    J = np.zeros((2 * n, 2 * n))
+    for i in range(n):
+        J[i, n + i] = 1.0
+    J[n:, :n] = Minv @ Jq
+    J[n:, n:] = Minv @ Jv
+    return J
+
+
+@njit(cache=True)
+def lu_factor(A):
+    """In-place LU with partial pivoting (Doolittle); returns the pivot rows."""
+    n = A.shape[0]
+    piv = np.arange(n)
+    for k in range(n):
+        p = k
+        big = abs(A[k, k])
+        for i in range(k + 1, n):
+            if abs(A[i, k]) > big:
+                big, p = abs(A[i, k]), i
+        if p != k:
+            for j in range(n):
+                A[k, j], A[p, j] = A[p, j], A[k, j]
+            piv[k], piv[p] = piv[p], piv[k]
+        inv = 1.0 / A[k, k]
+        for i in range(k + 1, n):
+            A[i, k] *= inv
+            f = A[i, k]
+            if f != 0.0:
+                for j in range(k + 1, n):
+                    A[i, j] -= f * A[k, j]
+    return piv
+
+
+@njit(cache=True)
+def lu_solve(LU, piv, b):
+    """Solve with the factors of ``lu_factor``."""
+    n = b.shape[0]
+    x = b[piv].copy()
+    for i in range(n):
+        for j in range(i):
+            x[i] -= LU[i, j] * x[j]
+    for i in range(n - 1, -1, -1):
+        for j in range(i + 1, n):
+            x[i] -= LU[i, j] * x[j]
+        x[i] /= LU[i, i]
+    return x
+
+
+@njit(cache=True)
+def ros23_step(t, y, f0, h, pf, Qg, Ktot, C, Minv, ext1, dext, zw, phw, bw):
+    """One step of Shampine & Reichelt's L-stable Rosenbrock 2(3) pair (MATLAB ode23s,
+    SIAM J. Sci. Comput. 18, 1997). Returns y_new, f(t+h, y_new), the error estimate."""
+    d = 1.0 / (2.0 + math.sqrt(2.0))
+    e32 = 6.0 + math.sqrt(2.0)
+    m = y.shape[0]
+    J = jac(t, y, pf, Qg, Ktot, C, Minv, ext1, dext, zw, phw, bw)
+    dt = 1e-7 * max(1.0, abs(t))
+    T = (rhs(t + dt, y, pf, Qg, Ktot, C, Minv, ext1, dext, zw, phw, bw) - f0) / dt
+    W = -h * d * J
+    for i in range(m):
+        W[i, i] += 1.0
+    piv = lu_factor(W)
+    k1 = lu_solve(W, piv, f0 + h * d * T)
+    f1 = rhs(t + 0.5 * h, y + 0.5 * h * k1, pf, Qg, Ktot, C, Minv, ext1, dext, zw, phw, bw)
+    k2 = lu_solve(W, piv, f1 - k1) + k1
+    y_new = y + h * k2
+    f2 = rhs(t + h, y_new, pf, Qg, Ktot, C, Minv, ext1, dext, zw, phw, bw)
+    k3 = lu_solve(W, piv, f2 - e32 * (k2 - f1) - 2.0 * (k1 - f0) + h * d * T)
+    err = (h / 6.0) * (k1 - 2.0 * k2 + k3)
+    return y_new, f2, err

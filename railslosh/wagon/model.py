@@ -160,16 +160,31 @@ class WagonModel:
         Q[L.BETA_W] -= p.r_w * F.sum(axis=1) + Tb
         return Q
 
+    def kernel_args(self) -> tuple:
+        """Arguments after (t, y) of the Numba kernels (``kernels.py``), for the current ramp."""
+        p, cc, b = self.p, self.cc, self.bc
+        n_t = (2.0 if b.torque_per == "wheel" else 1.0) * b.torque_max
+        if self._ramp is None:
+            et0, et1, dext = 0.0, 0.0, np.zeros(L.N_DOF)
+        else:
+            et0, et1, dext = self._ramp
+        pf = np.array([p.l_p, p.C_H, p.r_w, self.f_creep, cc.creep_regularization_speed,
+                       cc.friction_coefficient, b.hold_speed, n_t, b.ramp_time, b.application_time,
+                       et0, et1, float(cc.creep_law != "linear")])
+        return (pf, self.Qg, self.Ktot, self.C, self.Minv, np.ascontiguousarray(self.ext, float),
+                np.ascontiguousarray(dext, float), L.Z_W, L.PHI_W, L.BETA_W)
+
     def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
         """State derivative of y = [q, q'] (44,): the Numba kernel of ``forces`` / M."""
-        n = L.N_DOF
-        p, cc, b = self.p, self.cc, self.bc
-        cmd = brake.commanded_torque(t, b.torque_max, b.torque_per, b.ramp_time, b.application_time)
-        y = np.ascontiguousarray(y, dtype=float)
-        return kernels.rhs_kernel(
-            y[:n], y[n:], self.Qg, self.Ktot, self.C, self.Minv, self.ext_at(t), L.Z_W, L.PHI_W, L.BETA_W,
-            p.l_p, p.C_H, p.r_w, self.f_creep, cc.creep_regularization_speed,
-            cc.creep_law != "linear", cc.friction_coefficient, cmd, b.hold_speed, np.empty(2 * n))
+        return kernels.rhs(t, np.ascontiguousarray(y, dtype=float), *self.kernel_args())
+
+    def jac_fast(self, t: float, y: np.ndarray) -> np.ndarray:
+        """Jacobian of ``rhs`` from the Numba kernel (same as ``jac``)."""
+        return kernels.jac(t, np.ascontiguousarray(y, dtype=float), *self.kernel_args())
+
+    def ros23_step(self, t: float, y: np.ndarray, f0: np.ndarray, h: float):
+        """One fused Rosenbrock step (``kernels.ros23_step``)."""
+        return kernels.ros23_step(t, y, f0, h, *self.kernel_args())
 
     def rhs_numpy(self, t: float, y: np.ndarray) -> np.ndarray:
         """The same derivative from the numpy ``forces`` (reference for the kernel)."""

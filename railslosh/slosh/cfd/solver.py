@@ -35,7 +35,7 @@ from . import vof
 from .extrapolation import extrapolate
 from .grid import Grid
 from .momentum import fluid_faces, max_speed, predict
-from .projection import Poisson, correct, divergence_rhs
+from .projection import GhostFluidPoisson, correct, divergence_rhs
 
 
 @dataclass
@@ -52,6 +52,7 @@ class SolverSettings:
     viscous_number: float = 0.4
     theta_min: float = 1e-6
     hysteresis: float = 0.1  # liquid cells turn gas below f = 0.5 - hysteresis
+    redistribute: bool = True  # move f > 1 / f < 0 to neighbours before clipping
     mean_loads: bool = True  # also average the wall loads over the sub-steps (extra)
     threads: int = 0  # numba threads; 0: one below parallel_cells cells, else all
     parallel_cells: int = 30000
@@ -88,13 +89,14 @@ class CFDSolver:
         self.nrm = np.zeros((3, *n))
         self.alpha = np.zeros(n)
         self.b = np.zeros(n)
+        self.df = np.zeros(n)
         self.part = np.zeros(n[0] + 1)
         self.part9 = np.zeros((n[0], 9))
         self.part3 = np.zeros((n[0] + 1, 3))
         self.out9 = np.zeros(9)
         self.out4 = np.zeros(4)
         self.out3 = np.zeros(3)
-        self.poisson = Poisson(n, self.h, theta_min=self.set.theta_min)
+        self.poisson = GhostFluidPoisson(n, self.h, theta_min=self.set.theta_min)
         # counters
         self.load_sum = np.zeros(6)
         self.load_time = 0.0
@@ -238,6 +240,8 @@ class CFDSolver:
             dth = dt / self.h[d]
             vof.sweep_fluxes(d, self.f, self.vol, self.nrm, self.alpha, self.vel[d], self.fr[d], dth, self.flux[d])
             vof.sweep_update(d, self.f, self.flux[d], self.vel[d], self.fr[d], self.vol, self.cc, dth)
+        if self.set.redistribute:
+            vof.redistribute(self.f, self.vol, *self.fr, self.df, 1e-12, 3)
         self.clipped += vof.clip_fraction(self.f, self.vol, self.part) * self.grid.cell_volume
         self.stage_time["vof"] += time.perf_counter() - t0
 

@@ -1,0 +1,477 @@
+"""Matrix-free geometric multigrid-preconditioned conjugate gradients for the pressure.
+
+The operator is A x = diag x - sum_faces c_f x_nb on cell-centred unknowns (cells with
+diag = 0 carry none), assembled by :mod:`.projection`. One symmetric V-cycle
+preconditions CG (Tatebe 1993): coarse face coefficients are the sums of the fine ones over
+each coarse face divided by the coarsening ratio normal to it (the rediscretised operator),
+the Dirichlet diagonal is summed over the children, residuals are summed over
+children, prolongation is piecewise constant (its transpose), red-black Gauss-Seidel
+smoothing with the post-smoother the adjoint of the pre-smoother, and a fixed symmetric
+sweep sequence on the coarsest level -- so the preconditioner is a fixed symmetric positive
+definite operator and CG applies. The iteration count does not grow with the grid.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from ...errors import NumericalError
+
+DD_SCALE = 1.0  # coarse Dirichlet diagonal = DD_SCALE * sum over the children (measured best)
+
+# ------------------------------------------------------------------ matrix-free kernels
+
+
+@njit(parallel=True, cache=True)
+def apply_a(x: np.ndarray, cx: np.ndarray, cy: np.ndarray, cz: np.ndarray, diag: np.ndarray, out: np.ndarray) -> None:
+    """out = A x = diag x - sum_faces c x_nb."""
+    nx, ny, nz = x.shape
+    for i_ in prange(nx):
+        i = np.int64(i_)
+        for j in range(ny):
+            for k in range(nz):
+                dg = diag[i, j, k]
+                if dg == 0.0:
+                    out[i, j, k] = 0.0
+                    continue
+                s = dg * x[i, j, k]
+                if i > 0:
+                    s -= cx[i, j, k] * x[i - 1, j, k]
+                if i < nx - 1:
+                    s -= cx[i + 1, j, k] * x[i + 1, j, k]
+                if j > 0:
+                    s -= cy[i, j, k] * x[i, j - 1, k]
+                if j < ny - 1:
+                    s -= cy[i, j + 1, k] * x[i, j + 1, k]
+                if k > 0:
+                    s -= cz[i, j, k] * x[i, j, k - 1]
+                if k < nz - 1:
+                    s -= cz[i, j, k + 1] * x[i, j, k + 1]
+                out[i, j, k] = s
+
+
+@njit(parallel=True, cache=True)
+def residual(
+    x: np.ndarray,
+    b: np.ndarray,
+    cx: np.ndarray,
+    cy: np.ndarray,
+    cz: np.ndarray,
+    diag: np.ndarray,
+    r: np.ndarray,
+) -> None:
+    """r = b - A x."""
+    nx, ny, nz = x.shape
+    for i_ in prange(nx):
+        i = np.int64(i_)
+        for j in range(ny):
+            for k in range(nz):
+                dg = diag[i, j, k]
+                if dg == 0.0:
+                    r[i, j, k] = 0.0
+                    continue
+                s = dg * x[i, j, k]
+                if i > 0:
+                    s -= cx[i, j, k] * x[i - 1, j, k]
+                if i < nx - 1:
+                    s -= cx[i + 1, j, k] * x[i + 1, j, k]
+                if j > 0:
+                    s -= cy[i, j, k] * x[i, j - 1, k]
+                if j < ny - 1:
+                    s -= cy[i, j + 1, k] * x[i, j + 1, k]
+                if k > 0:
+                    s -= cz[i, j, k] * x[i, j, k - 1]
+                if k < nz - 1:
+                    s -= cz[i, j, k + 1] * x[i, j, k + 1]
+                r[i, j, k] = b[i, j, k] - s
+
+
+@njit(parallel=True, cache=True)
+def smooth(
+    x: np.ndarray,
+    b: np.ndarray,
+    cx: np.ndarray,
+    cy: np.ndarray,
+    cz: np.ndarray,
+    diag: np.ndarray,
+    color: int,
+) -> None:
+    """One Gauss-Seidel half-sweep over the cells with (i + j + k) % 2 == color."""
+    nx, ny, nz = x.shape
+    for i_ in prange(nx):
+        i = np.int64(i_)
+        for j in range(ny):
+            k0 = (color + i + j) % 2
+            for k in range(k0, nz, 2):
+                dg = diag[i, j, k]
+                if dg == 0.0:
+                    continue
+                s = b[i, j, k]
+                if i > 0:
+                    s += cx[i, j, k] * x[i - 1, j, k]
+                if i < nx - 1:
+                    s += cx[i + 1, j, k] * x[i + 1, j, k]
+                if j > 0:
+                    s += cy[i, j, k] * x[i, j - 1, k]
+                if j < ny - 1:
+                    s += cy[i, j + 1, k] * x[i, j + 1, k]
+                if k > 0:
+                    s += cz[i, j, k] * x[i, j, k - 1]
+                if k < nz - 1:
+                    s += cz[i, j, k + 1] * x[i, j, k + 1]
+                x[i, j, k] = s / dg
+
+
+@njit(cache=True)
+def smooth_symmetric(
+    x: np.ndarray,
+    b: np.ndarray,
+    cx: np.ndarray,
+    cy: np.ndarray,
+    cz: np.ndarray,
+    diag: np.ndarray,
+    sweeps: int,
+) -> None:
+    """x = 0, then ``sweeps`` red-black and ``sweeps`` black-red Gauss-Seidel sweeps in one
+    serial call (the coarsest level: a symmetric, fixed linear approximate solve)."""
+    x[:] = 0.0
+    nx, ny, nz = x.shape
+    for it in range(2 * sweeps):
+        for half in range(2):
+            color = half if it < sweeps else 1 - half
+            for i in range(nx):
+                for j in range(ny):
+                    for k in range((color + i + j) % 2, nz, 2):
+                        dg = diag[i, j, k]
+                        if dg == 0.0:
+                            continue
+                        s = b[i, j, k]
+                        if i > 0:
+                            s += cx[i, j, k] * x[i - 1, j, k]
+                        if i < nx - 1:
+                            s += cx[i + 1, j, k] * x[i + 1, j, k]
+                        if j > 0:
+                            s += cy[i, j, k] * x[i, j - 1, k]
+                        if j < ny - 1:
+                            s += cy[i, j + 1, k] * x[i, j + 1, k]
+                        if k > 0:
+                            s += cz[i, j, k] * x[i, j, k - 1]
+                        if k < nz - 1:
+                            s += cz[i, j, k + 1] * x[i, j, k + 1]
+                        x[i, j, k] = s / dg
+
+
+@njit(parallel=True, cache=True)
+def coarsen(
+    cxf: np.ndarray,
+    cyf: np.ndarray,
+    czf: np.ndarray,
+    ddf: np.ndarray,
+    cxc: np.ndarray,
+    cyc: np.ndarray,
+    czc: np.ndarray,
+    ddc: np.ndarray,
+    diagc: np.ndarray,
+    r0: int,
+    r1: int,
+    r2: int,
+) -> None:
+    """Coarse operator: face coefficients summed over each coarse face / ratio normal to
+    it (rediscretisation), Dirichlet diagonal summed over the children (x DD_SCALE)."""
+    n0, n1, n2 = ddf.shape
+    m0, m1, m2 = ddc.shape
+    for I_ in prange(m0 + 1):
+        I = np.int64(I_)
+        for J in range(m1 + 1):
+            for K in range(m2 + 1):
+                if J < m1 and K < m2:
+                    s = 0.0
+                    a = r0 * I
+                    if a <= n0:
+                        for b in range(r1 * J, min(r1 * J + r1, n1)):
+                            for c in range(r2 * K, min(r2 * K + r2, n2)):
+                                s += cxf[a, b, c]
+                    cxc[I, J, K] = s / r0
+                if I < m0 and K < m2:
+                    s = 0.0
+                    b = r1 * J
+                    if b <= n1:
+                        for a in range(r0 * I, min(r0 * I + r0, n0)):
+                            for c in range(r2 * K, min(r2 * K + r2, n2)):
+                                s += cyf[a, b, c]
+                    cyc[I, J, K] = s / r1
+                if I < m0 and J < m1:
+                    s = 0.0
+                    c = r2 * K
+                    if c <= n2:
+                        for a in range(r0 * I, min(r0 * I + r0, n0)):
+                            for b in range(r1 * J, min(r1 * J + r1, n1)):
+                                s += czf[a, b, c]
+                    czc[I, J, K] = s / r2
+                if I < m0 and J < m1 and K < m2:
+                    s = 0.0
+                    for a in range(r0 * I, min(r0 * I + r0, n0)):
+                        for b in range(r1 * J, min(r1 * J + r1, n1)):
+                            for c in range(r2 * K, min(r2 * K + r2, n2)):
+                                s += ddf[a, b, c]
+                    ddc[I, J, K] = DD_SCALE * s
+    for I_ in prange(m0):
+        I = np.int64(I_)
+        for J in range(m1):
+            for K in range(m2):
+                diagc[I, J, K] = (
+                    ddc[I, J, K]
+                    + cxc[I, J, K]
+                    + cxc[I + 1, J, K]
+                    + cyc[I, J, K]
+                    + cyc[I, J + 1, K]
+                    + czc[I, J, K]
+                    + czc[I, J, K + 1]
+                )
+
+
+@njit(parallel=True, cache=True)
+def restrict(rf: np.ndarray, bc: np.ndarray, r0: int, r1: int, r2: int) -> None:
+    """bc = sum of the fine residuals over the children of each coarse cell."""
+    n0, n1, n2 = rf.shape
+    m0, m1, m2 = bc.shape
+    for I_ in prange(m0):
+        I = np.int64(I_)
+        for J in range(m1):
+            for K in range(m2):
+                s = 0.0
+                for a in range(r0 * I, min(r0 * I + r0, n0)):
+                    for b in range(r1 * J, min(r1 * J + r1, n1)):
+                        for c in range(r2 * K, min(r2 * K + r2, n2)):
+                            s += rf[a, b, c]
+                bc[I, J, K] = s
+
+
+@njit(parallel=True, cache=True)
+def prolong_add(xf: np.ndarray, xc: np.ndarray, diagf: np.ndarray, r0: int, r1: int, r2: int, omega: float) -> None:
+    """xf += omega xc of the parent cell (piecewise-constant prolongation, the transpose of
+    :func:`restrict`, with the over-correction omega that compensates its weakness; Braess
+    1995), active cells only."""
+    n0, n1, n2 = xf.shape
+    for a_ in prange(n0):
+        a = np.int64(a_)
+        for b in range(n1):
+            for c in range(n2):
+                if diagf[a, b, c] != 0.0:
+                    xf[a, b, c] += omega * xc[a // r0, b // r1, c // r2]
+
+
+@njit(parallel=True, cache=True)
+def dot(a: np.ndarray, b: np.ndarray, part: np.ndarray) -> float:
+    """sum a * b (part: (n0,) scratch)."""
+    n0, n1, n2 = a.shape
+    for i_ in prange(n0):
+        i = np.int64(i_)
+        s = 0.0
+        for j in range(n1):
+            for k in range(n2):
+                s += a[i, j, k] * b[i, j, k]
+        part[i] = s
+    return part[:n0].sum()
+
+
+@njit(parallel=True, cache=True)
+def cg_update(x: np.ndarray, r: np.ndarray, p: np.ndarray, q: np.ndarray, alpha: float, part: np.ndarray) -> float:
+    """x += alpha p; r -= alpha q; return max |r|."""
+    n0, n1, n2 = x.shape
+    for i_ in prange(n0):
+        i = np.int64(i_)
+        m = 0.0
+        for j in range(n1):
+            for k in range(n2):
+                x[i, j, k] += alpha * p[i, j, k]
+                rv = r[i, j, k] - alpha * q[i, j, k]
+                r[i, j, k] = rv
+                if not (abs(rv) <= m):
+                    m = abs(rv)
+        part[i] = m
+    m = 0.0
+    for i in range(n0):
+        if not (part[i] <= m):
+            m = part[i]
+    return m
+
+
+@njit(parallel=True, cache=True)
+def cg_direction(p: np.ndarray, z: np.ndarray, beta: float) -> None:
+    """p = z + beta p."""
+    n0, n1, n2 = p.shape
+    for i_ in prange(n0):
+        i = np.int64(i_)
+        for j in range(n1):
+            for k in range(n2):
+                p[i, j, k] = z[i, j, k] + beta * p[i, j, k]
+
+
+@njit(parallel=True, cache=True)
+def max_abs(a: np.ndarray, part: np.ndarray) -> float:
+    """max |a| (NaN propagates)."""
+    n0, n1, n2 = a.shape
+    for i_ in prange(n0):
+        i = np.int64(i_)
+        m = 0.0
+        for j in range(n1):
+            for k in range(n2):
+                if not (abs(a[i, j, k]) <= m):
+                    m = abs(a[i, j, k])
+        part[i] = m
+    m = 0.0
+    for i in range(n0):
+        if not (part[i] <= m):
+            m = part[i]
+    return m
+
+
+@njit(cache=True)
+def mask_inactive(x: np.ndarray, diag: np.ndarray) -> None:
+    """x = 0 where the cell carries no unknown."""
+    n0, n1, n2 = x.shape
+    for i_ in range(n0):
+        i = np.int64(i_)
+        for j in range(n1):
+            for k in range(n2):
+                if diag[i, j, k] == 0.0:
+                    x[i, j, k] = 0.0
+
+
+# ------------------------------------------------------------------ the solver object
+
+
+class _Level:
+    """Arrays of one multigrid level."""
+
+    def __init__(self, n: tuple[int, int, int]) -> None:
+        self.n = n
+        self.cx = np.zeros((n[0] + 1, n[1], n[2]))
+        self.cy = np.zeros((n[0], n[1] + 1, n[2]))
+        self.cz = np.zeros((n[0], n[1], n[2] + 1))
+        self.dd = np.zeros(n)
+        self.diag = np.zeros(n)
+        self.x = np.zeros(n)
+        self.b = np.zeros(n)
+        self.r = np.zeros(n)
+        self.ratio = (1, 1, 1)
+
+
+class Poisson:
+    """Multigrid hierarchy and PCG solver for a cell-centred 7-point SPD operator; level 0
+    is filled by a subclass (:class:`.projection.GhostFluidPoisson`), then
+    :meth:`build_coarse`; ``solve`` runs PCG from a warm start."""
+
+    def __init__(
+        self,
+        n: tuple[int, int, int],
+        h: np.ndarray,
+        smooth_sweeps: int = 2,
+        coarse_sweeps: int = 20,
+        theta_min: float = 1e-3,
+        coarsest_cells: int = 64,
+        over_correction: float = 1.0,
+    ) -> None:
+        self.h = np.asarray(h, float)
+        self.area = np.array([h[1] * h[2], h[0] * h[2], h[0] * h[1]])
+        self.k = self.area / self.h  # a A_f / h for an open face
+        self.theta_min = theta_min
+        self.omega = over_correction
+        self.nu = smooth_sweeps
+        self.nc = coarse_sweeps
+        self.levels = [_Level(n)]
+        while int(np.prod(self.levels[-1].n)) > coarsest_cells and max(self.levels[-1].n) > 1:
+            m = self.levels[-1].n
+            ratio = tuple(2 if m[d] > 1 else 1 for d in range(3))
+            self.levels[-1].ratio = ratio  # type: ignore[assignment]
+            self.levels.append(_Level(tuple((m[d] + ratio[d] - 1) // ratio[d] for d in range(3))))  # type: ignore[arg-type]
+        self.tx = np.ones((n[0] + 1, n[1], n[2]))
+        self.ty = np.ones((n[0], n[1] + 1, n[2]))
+        self.tz = np.ones((n[0], n[1], n[2] + 1))
+        self.p = np.zeros(n)
+        self.q = np.zeros(n)
+        self.z = np.zeros(n)
+        self.r = np.zeros(n)
+        self.part = np.zeros(max(n[0] + 1, 1))
+        self.iterations = 0
+        self.dirichlet = 0.0
+
+    def build_coarse(self) -> None:
+        """After level 0 (cx, cy, cz, dd, diag) is assembled: the coarse levels."""
+        L0 = self.levels[0]
+        self.dirichlet = float(L0.dd.sum())
+        for lf, lc in zip(self.levels[:-1], self.levels[1:], strict=True):
+            coarsen(lf.cx, lf.cy, lf.cz, lf.dd, lc.cx, lc.cy, lc.cz, lc.dd, lc.diag, *lf.ratio)
+
+    def apply(self, x: np.ndarray, out: np.ndarray) -> None:
+        """out = A x on level 0."""
+        L0 = self.levels[0]
+        apply_a(x, L0.cx, L0.cy, L0.cz, L0.diag, out)
+
+    def _vcycle(self, lev: int, b: np.ndarray, x: np.ndarray) -> None:
+        L = self.levels[lev]
+        args = (L.cx, L.cy, L.cz, L.diag)
+        if lev == len(self.levels) - 1:
+            smooth_symmetric(x, b, *args, self.nc)
+            return
+        x[:] = 0.0
+        for _ in range(self.nu):
+            smooth(x, b, *args, 0)
+            smooth(x, b, *args, 1)
+        residual(x, b, *args, L.r)
+        C = self.levels[lev + 1]
+        restrict(L.r, C.b, *L.ratio)
+        self._vcycle(lev + 1, C.b, C.x)
+        prolong_add(x, C.x, L.diag, *L.ratio, self.omega)
+        for _ in range(self.nu):
+            smooth(x, b, *args, 1)
+            smooth(x, b, *args, 0)
+
+    def precondition(self, r: np.ndarray, z: np.ndarray) -> None:
+        """z = M^-1 r (one symmetric V-cycle)."""
+        self._vcycle(0, r, z)
+
+    def solve(self, b: np.ndarray, x: np.ndarray, tol: float, maxit: int, t: float) -> int:
+        """PCG for A x = b from the initial guess x until max |b - A x| <= tol. Raises
+        NumericalError when ``maxit`` iterations do not reach ``tol``."""
+        L0 = self.levels[0]
+        if self.dirichlet <= 0.0 and L0.diag.any():
+            raise NumericalError(
+                "pressure problem without a free surface (every cell at least half liquid)",
+                t,
+                "lower liquid.fill or refine the grid (slosh.cells) so that the top cells hold gas",
+            )
+        mask_inactive(x, L0.diag)
+        r, z, p, q, part = self.r, self.z, self.p, self.q, self.part
+        residual(x, b, L0.cx, L0.cy, L0.cz, L0.diag, r)
+        rmax = max_abs(r, part)
+        self.iterations = 0
+        if not np.isfinite(rmax):
+            raise NumericalError("non-finite pressure right-hand side", t, "reduce slosh.cfl or the exchange step")
+        if rmax <= tol:
+            return 0
+        self.precondition(r, z)
+        p[:] = z
+        rz = dot(r, z, part)
+        for it in range(1, maxit + 1):
+            self.apply(p, q)
+            pq = dot(p, q, part)
+            if not pq > 0.0:
+                break
+            a = rz / pq
+            rmax = cg_update(x, r, p, q, a, part)
+            self.iterations = it
+            if rmax <= tol:
+                return it
+            self.precondition(r, z)
+            rz_new = dot(r, z, part)
+            cg_direction(p, z, rz_new / rz)
+            rz = rz_new
+        raise NumericalError(
+            f"pressure solver did not converge (max residual {rmax:.3g} > {tol:.3g} after "
+            f"{self.iterations} iterations)",
+            t,
+            "reduce the exchange step or slosh.cfl; check for a nearly full tank",
+        )
