@@ -252,16 +252,19 @@ def scenario_from_dict(data: dict) -> Scenario:
 
 def load_scenario(path: str | Path | None = None, overrides: list[str] | None = None) -> Scenario:
     """Read a TOML scenario file (None: the defaults), apply ``--set`` overrides, validate."""
-    data: dict = {}
-    if path is not None:
-        p = Path(path)
-        if not p.is_file():
-            raise ScenarioError("SCENARIO", str(p), "no such file")
-        try:
-            data = tomllib.loads(p.read_text())
-        except tomllib.TOMLDecodeError as exc:
-            raise ScenarioError("SCENARIO", str(p), f"malformed TOML: {exc}") from None
+    data = {} if path is None else read_toml(path, "SCENARIO")
     return scenario_from_dict(apply_overrides(data, overrides))
+
+
+def read_toml(path: str | Path, key: str) -> dict:
+    """A TOML file as a dict; a missing or malformed file is a ScenarioError naming ``key``."""
+    p = Path(path)
+    if not p.is_file():
+        raise ScenarioError(key, str(p), "no such file")
+    try:
+        return tomllib.loads(p.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(key, str(p), f"malformed TOML: {exc}") from None
 
 
 # --------------------------------------------------------------------------- TOML out

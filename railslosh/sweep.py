@@ -26,7 +26,6 @@ import re
 import sys
 import threading
 import time
-import tomllib
 import traceback
 from collections import deque
 from collections.abc import Callable, Iterable
@@ -38,7 +37,7 @@ from pathlib import Path
 from typing import Any
 
 from .errors import ScenarioError
-from .scenario import Scenario, apply_overrides, load_scenario, scenario_from_dict
+from .scenario import Scenario, apply_overrides, load_scenario, read_toml, scenario_from_dict
 
 STUDY_KEYS = ("base", "name", "description", "scenario", "sweep", "case")
 _NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._+-]*$")
@@ -172,13 +171,7 @@ def study_from_dict(raw: dict, path: Path, overrides: list[str] | None = None) -
     if "base" in raw:
         if not isinstance(raw["base"], str):
             raise ScenarioError("base", raw["base"], "expected a file name (relative to the study)")
-        bp = path.parent / raw["base"]
-        if not bp.is_file():
-            raise ScenarioError("base", raw["base"], f"no such file (looked for {bp})")
-        try:
-            data = tomllib.loads(bp.read_text())
-        except tomllib.TOMLDecodeError as exc:
-            raise ScenarioError("base", raw["base"], f"malformed TOML: {exc}") from None
+        data = read_toml(path.parent / raw["base"], "base")
     inline = raw.get("scenario", {})
     if not isinstance(inline, dict):
         raise ScenarioError("scenario", inline, "expected scenario tables, e.g. [scenario.liquid]")
@@ -227,13 +220,7 @@ def study_from_dict(raw: dict, path: Path, overrides: list[str] | None = None) -
 def load_study(path: str | Path, overrides: list[str] | None = None) -> Study:
     """Read and validate a study file; ``overrides`` (``--set``) change the base scenario."""
     p = Path(path)
-    if not p.is_file():
-        raise ScenarioError("STUDY", str(p), "no such file")
-    try:
-        raw = tomllib.loads(p.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError("STUDY", str(p), f"malformed TOML: {exc}") from None
-    return study_from_dict(raw, p, overrides)
+    return study_from_dict(read_toml(p, "STUDY"), p, overrides)
 
 
 # --------------------------------------------------------------------------- executors

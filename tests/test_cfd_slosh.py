@@ -129,3 +129,28 @@ def test_cylinder_transverse_mode() -> None:
     spec.loader.exec_module(mod)  # type: ignore[union-attr]
     lam, ref, _ = mod.run(0.5, 24, periods=3.0)
     assert abs(lam / ref - 1) < 0.02
+
+
+def test_violent_cylinder_braking_conserves_volume() -> None:
+    """30 % fill, strong braking then release (breaking waves at the heads, cut cells):
+    no numerical trouble, volume kept to 1e-8 (redistribution instead of clipping)."""
+    from railslosh.scenario import TankConfig
+    from railslosh.slosh.base import RigidBody
+    from railslosh.slosh.cfd import tank_grid
+    from railslosh.tank import build_tank
+
+    tank = build_tank(TankConfig(length=6.0))
+    reg = tank.liquid_at_rest(0.3)
+    body = RigidBody(1000.0 * reg.volume, reg.centroid, 1000.0 * reg.second_moment)
+    m = CFDModel(tank_grid(tank, cells=3000), 0.3, 1000.0, 1e-3, G, frozen=body)
+
+    def st(t: float) -> TankState:
+        return TankState(np.array([1.5 if t < 3.0 else 0.0, 0.0, G]), np.zeros(3), np.zeros(3))
+
+    m.initialize(st(0.0))
+    dt = 0.02
+    for i in range(300):
+        m.advance(TankMotion(i * dt, dt, st(i * dt), st((i + 1) * dt)))
+    d = m.diagnostics()
+    assert abs(d["liquid_volume_drift_rel"]) < 1e-8
+    assert m.solver.speeds().max() > 0.3  # it did slosh
