@@ -184,6 +184,9 @@ def main(argv: list[str] | None = None) -> int:
     except NumericalError as exc:
         print(f"railslosh: numerical trouble: {exc}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        print("railslosh: interrupted before the run started; nothing written", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -75,6 +75,7 @@ class CoupledModel:
         self.wagon_steps = 0
         if v0 <= scenario.run.stop_speed:
             self.stop_time, self.stop_x = 0.0, 0.0
+        self.wagon.ros23_step(0.0, y, self.wagon.rhs(0.0, y), 1e-6)  # compile/load the kernels now
 
     # ------------------------------------------------------------------ helpers
     def _generalized(self, loads: Loads, y: np.ndarray | None = None) -> np.ndarray:

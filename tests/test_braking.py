@@ -37,8 +37,10 @@ def test_rigid_stopping_distance(fill, per):
     s = res.summary
     assert s["complete"] and s["stopped"]
     assert abs(s["liquid_mass_kg"] / (RHO * math.pi * R**2 * LEN * fill) - 1) < 1e-9
-    assert abs(s["stopping_distance_m"] / xs - 1) < 0.005
-    assert abs(s["stopping_time_s"] / ts - 1) < 0.005
+    # the issue asks for 0.5 %; measured <= 1e-5 (the stop is detected at 1 mm/s, which
+    # shortens the time by ~1 mm/s / a = 1.5e-3 s but the distance by only ~1e-6 m)
+    assert abs(s["stopping_distance_m"] / xs - 1) < 1e-4
+    assert abs(s["stopping_time_s"] / ts - 1) < 5e-4
 
 
 def test_model_notes_item_15_numbers():

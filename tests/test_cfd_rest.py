@@ -129,3 +129,14 @@ def test_pressure_non_convergence_raises() -> None:
     m = CFDModel(box_grid(2.0, 0.8, 0.8, n=(8, 4, 8)), 0.5, 1000.0, 1e-3, G, settings=settings)
     with pytest.raises(NumericalError, match="pressure solver did not converge"):
         m.initialize(TankState.at_rest(G))
+
+
+def test_cfl_runaway_raises() -> None:
+    from railslosh.slosh.cfd import SolverSettings
+
+    m = CFDModel(box_grid(2.0, 0.8, 0.8, n=(8, 4, 8)), 0.5, 1000.0, 1e-3, G, settings=SolverSettings(max_substeps=3))
+    m.initialize(TankState.at_rest(G))
+    m.solver.vel[0][4, 1, 6] = 50.0  # a velocity spike: 50 m/s
+    st = TankState.at_rest(G)
+    with pytest.raises(NumericalError, match="CFL runaway.*r = "):
+        m.advance(TankMotion(0.0, 0.01, st, st))

@@ -35,11 +35,14 @@ def main() -> None:
     model.initialize(st(0.0))
     dt = 0.01
     worst = 0.0
+    fw, fm = [], []
     c0 = time.perf_counter()
     print("   t s    F_x kN   m a(t) kN   F_x/(m a)   F_x mean kN   F_mom,x kN")
     for i in range(int(round(a.time / dt))):
         t1 = (i + 1) * dt
         loads = model.advance(TankMotion(i * dt, dt, st(i * dt), st(t1)))
+        fw.append(loads.extra["mean_force_x"])
+        fm.append(loads.extra["mb_force_x"])
         if abs(loads.force[0]) > 1.0:
             r = max(abs(loads.force[1]), abs(loads.moment[0]), abs(loads.moment[2]))
             worst = max(worst, r / abs(loads.force[0]))
@@ -49,6 +52,14 @@ def main() -> None:
                 f"{t1:6.1f}  {loads.force[0] / 1e3:8.3f}   {ma / 1e3:8.3f}    {loads.force[0] / ma:7.4f}"
                 f"     {loads.extra['mean_force_x'] / 1e3:8.3f}     {loads.extra['mb_force_x'] / 1e3:8.3f}"
             )
+    diff = np.array(fm) - np.array(fw)
+    peak = np.abs(fw).max()
+    smooth = np.convolve(diff, np.ones(10) / 10, "valid")
+    print(
+        f"momentum balance - wall force (x): rms {np.sqrt(np.mean(diff**2)) / peak:.2%}, "
+        f"max {np.abs(diff).max() / peak:.2%}, max of 0.1 s means {np.abs(smooth).max() / peak:.2%}"
+        " of the peak force"
+    )
     d = model.diagnostics()
     print(f"grid {model.solver.grid.n}: max(|F_y|, |M_x|, |M_z|)/|F_x| = {worst:.2e} (target < 1e-6)")
     print(

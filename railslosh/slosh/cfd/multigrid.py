@@ -375,6 +375,7 @@ class Poisson:
         over_correction: float = 1.0,
     ) -> None:
         self.h = np.asarray(h, float)
+        self.origin = np.zeros(3)  # lower corner of the grid, for messages
         self.area = np.array([h[1] * h[2], h[0] * h[2], h[0] * h[1]])
         self.k = self.area / self.h  # a A_f / h for an open face
         self.theta_min = theta_min
@@ -469,9 +470,13 @@ class Poisson:
             rz_new = dot(r, z, part)
             cg_direction(p, z, rz_new / rz)
             rz = rz_new
+        idx = np.unravel_index(int(np.argmax(np.abs(r))), r.shape)
+        pos = self.origin + (np.array(idx) + 0.5) * self.h
         raise NumericalError(
             f"pressure solver did not converge (max residual {rmax:.3g} > {tol:.3g} after "
-            f"{self.iterations} iterations)",
+            f"{self.iterations} iterations; worst cell {tuple(int(x) for x in idx)} at "
+            f"r = {np.round(pos, 3).tolist()} m)",
             t,
-            "reduce the exchange step or slosh.cfl; check for a nearly full tank",
+            "reduce run.exchange_step or slosh.cfl; check for a nearly full tank or a cell "
+            "cut off from the free surface",
         )

@@ -97,6 +97,7 @@ class CFDSolver:
         self.out4 = np.zeros(4)
         self.out3 = np.zeros(3)
         self.poisson = GhostFluidPoisson(n, self.h, theta_min=self.set.theta_min)
+        self.poisson.origin = self.lo
         # counters
         self.load_sum = np.zeros(6)
         self.load_time = 0.0
@@ -326,9 +327,12 @@ class CFDSolver:
                 sp = self.speeds()
                 d = int(np.argmax(sp / self.h))
                 idx = np.unravel_index(int(np.argmax(np.abs(self.vel[d]) * self.mask[d])), self.vel[d].shape)
+                pos = self.lo + (np.array(idx) + 0.5) * self.h
+                pos[d] -= 0.5 * self.h[d]
                 raise NumericalError(
                     f"CFL runaway: the time step fell to {dtmax:.3g} s (max |{'uvw'[d]}| = "
-                    f"{sp[d]:.3g} m/s at face {tuple(int(x) for x in idx)})",
+                    f"{sp[d]:.3g} m/s at face {tuple(int(x) for x in idx)}, "
+                    f"r = {np.round(pos, 3).tolist()} m)",
                     self.t,
                     "the flow is blowing up; reduce run.exchange_step or slosh.cfl, or refine",
                 )
