@@ -43,7 +43,7 @@ class CoupledModel:
         self.slosh = slosh
         self.scheme = scenario.coupling.scheme
         self.exchanging = slosh.exchanges or self.scheme == "naive"
-        fr = slosh.frozen
+        fr = slosh.wagon_frozen
         in_wagon = self.scheme == "remainder" or not self.exchanging
         cargo = Cargo(fr.mass, fr.centroid, fr.inertia) if in_wagon else None
         g = scenario.run.gravity

@@ -15,7 +15,7 @@ import argparse
 import numpy as np
 
 from railslosh.slosh.base import TankMotion, TankState
-from railslosh.slosh.cfd import CFDSolver, box_grid
+from railslosh.slosh.cfd import CFDSolver, SolverSettings, box_grid
 
 G = 9.81
 MM_T = np.array([0.832, 1.997, 3.345, 5.091, 6.306, 7.439, 9.237])
@@ -25,8 +25,12 @@ KO_Z = np.array([1.0, 1.252, 1.892, 2.615, 3.624])
 
 
 def run(
-    a: float = 0.25, cells_per_a: int = 20, t_max: float = 3.0, mu: float = 1e-3, settings=None
-):  # noqa: ANN001, ANN201
+    a: float = 0.25,
+    cells_per_a: int = 20,
+    t_max: float = 3.0,
+    mu: float = 1e-3,
+    settings: SolverSettings | None = None,
+) -> tuple[np.ndarray, np.ndarray, CFDSolver]:
     """Front history (T, Z) of the dam break; returns (T, Z, solver)."""
     L, H = 5.0 * a, 2.4 * a
     n = (int(round(5 * cells_per_a)), 1, int(round(2.4 * cells_per_a)))

@@ -106,6 +106,25 @@ def rigid_loads(body: RigidBody, state: TankState) -> Loads:
     return Loads(force, moment, c.copy())
 
 
+def without_roll_inertia(body: RigidBody) -> RigidBody:
+    """The same mass and centroid with no rotational inertia about the tank's x axis through O.
+
+    For a tank whose walls are all surfaces of revolution about x or planes normal to x (the
+    horizontal cylinder with any heads and transverse baffles), wall pressure has no moment
+    about that axis, so a liquid in it carries none of the tank's roll acceleration: its
+    instantaneous roll inertia about O is zero, not the rigid body's. Freezing the rigid value
+    into the wagon would leave -J_rigid * roll'' in the lagged remainder, which pumps energy into
+    the 5 Hz car-body roll mode (negative damping J tau omega^2 > 4 c_s l_s^2).
+    Returns J' = J_O' - m(|c|^2 I - c c^T) with row and column x of J_O set to zero.
+    """
+    c, m = body.centroid, body.mass
+    shift = m * (float(c @ c) * np.eye(3) - np.outer(c, c))
+    J_O = body.inertia + shift
+    J_O[0, :] = 0.0
+    J_O[:, 0] = 0.0
+    return RigidBody(m, c.copy(), J_O - shift)
+
+
 class SloshModel(ABC):
     """Base class of all cargo models.
 
@@ -119,6 +138,7 @@ class SloshModel(ABC):
 
     def __init__(self, frozen: RigidBody) -> None:
         self.frozen = frozen
+        self.wagon_frozen = frozen  # what the wagon carries (remainder scheme); see remainder()
 
     @property
     def mass(self) -> float:
@@ -134,8 +154,10 @@ class SloshModel(ABC):
         """Advance the liquid over ``motion`` and return its loads at the end of the step."""
 
     def remainder(self, loads: Loads, state: TankState) -> Loads:
-        """The part of ``loads`` not already carried by the frozen liquid in the wagon."""
-        r = rigid_loads(self.frozen, state)
+        """The part of ``loads`` not already carried by the frozen liquid in the wagon
+        (``wagon_frozen``: the liquid at rest, or less where the liquid is known to carry less
+        of a rigid motion, see ``without_roll_inertia``)."""
+        r = rigid_loads(self.wagon_frozen, state)
         return Loads(loads.force - r.force, loads.moment - r.moment, loads.centroid, loads.extra)
 
     def checkpoint(self) -> Any:

@@ -22,6 +22,10 @@ NODES = 24  # cos-mapped Gauss nodes per smooth interval (converged to round-off
 class CylinderTank(SectionedTank):
     """Horizontal cylinder of ``radius`` and shell ``length``; ``head`` None: flat heads."""
 
+    #: every wall is a surface of revolution about x or a plane normal to x: wall pressure
+    #: has no moment about the x axis (used by the coupling, ``slosh.base.without_roll_inertia``)
+    axisymmetric_x = True
+
     def __init__(
         self,
         radius: float,

@@ -54,6 +54,11 @@ class WagonModel:
         p = wagon
         self.K, self.C = suspension.matrices(p)
         self.M, self.Qg, self.Kg = self._mass_and_gravity()
+        try:
+            np.linalg.cholesky(self.M)
+        except np.linalg.LinAlgError:
+            raise ValueError("the wagon's mass matrix is not positive definite (check the cargo inertia "
+                             "and wagon.pivot_z)") from None
         self.Minv = np.linalg.inv(self.M)
         self.total_mass = p.M_c + 2 * p.M_b + 4 * p.M_w + self.cargo.mass
         self.static_wheel_load = self.total_mass * gravity / 8.0

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from ..base import Loads, RigidBody, SloshModel, TankMotion, TankState, register
+from ..base import Loads, RigidBody, SloshModel, TankMotion, TankState, register, without_roll_inertia
 from .grid import Grid, box_grid, tank_grid
 from .solver import CFDSolver, SolverSettings
 
@@ -57,11 +57,12 @@ class CFDModel(SloshModel):
     def from_scenario(cls, scenario: Any, tank: Any = None) -> CFDModel:
         """Build from a railslosh Scenario (slosh.cells / cell_size / cfl, liquid, tank)."""
         tc, lc, sc = scenario.tank, scenario.liquid, scenario.slosh
-        if tank is None and (tc.shape != "box" or tc.baffles):
+        plain_box = tc.shape == "box" and not tc.baffles
+        if tank is None and not plain_box:
             from ...tank import build_tank
 
             tank = build_tank(tc)
-        if tank is None:
+        if plain_box:  # walls on cell faces: no cut cells
             grid = box_grid(tc.length, tc.width, tc.height, cells=sc.cells, cell_size=sc.cell_size)
         else:
             grid = tank_grid(tank, cells=sc.cells, cell_size=sc.cell_size)
@@ -74,7 +75,10 @@ class CFDModel(SloshModel):
                 lc.density * np.asarray(reg.second_moment, float),
             )
         settings = SolverSettings(cfl=sc.cfl)
-        return cls(grid, lc.fill, lc.density, lc.viscosity, scenario.run.gravity, frozen, settings)
+        model = cls(grid, lc.fill, lc.density, lc.viscosity, scenario.run.gravity, frozen, settings)
+        if getattr(tank, "axisymmetric_x", False):
+            model.wagon_frozen = without_roll_inertia(model.frozen)
+        return model
 
     # ------------------------------------------------------------------ SloshModel API
 

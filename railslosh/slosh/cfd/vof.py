@@ -12,7 +12,8 @@
       f <- f - (F_{i+1/2} - F_{i-1/2}) + c_i (C_{i+1/2} - C_{i-1/2})
 
   with F the geometric fluxes (fractions of a cell), C = u dt / h the face Courant numbers
-  and c_i = 1 where f^n_i > 1/2 (frozen over the three sweeps). With a velocity that is
+  and c_i = 1 in the liquid cells of the projection (f^n >= 1/2 with a hysteresis; frozen
+  over the three sweeps). With a velocity that is
   discretely divergence-free in the cells with c = 1 the total volume is conserved to
   round-off, and the fraction stays in [0, 1] for sweep Courant numbers below 1/2.
 
