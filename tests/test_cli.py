@@ -134,8 +134,8 @@ def test_sigint_stops_cleanly(tmp_path):
     assert "t =" in first
     time.sleep(1.0)
     p.send_signal(signal.SIGINT)
-    p.communicate(timeout=60)
-    assert p.returncode == 130
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 130, err
     s = json.loads((out / "summary.json").read_text())
     assert s["complete"] is False and s["interrupted"] is True
     assert (out / "timeseries.nc").is_file()

@@ -130,3 +130,37 @@ def test_default_scheme_stable(model, fill):
     assert s["max_abs_carbody_roll_rad"] < 1e-6
     assert float(abs(ds["F_fy"]).max()) <= 1e-6 * s["max_abs_slosh_force_x_N"]
     assert float(abs(ds["M_fx"]).max()) <= 1e-6 * s["max_abs_slosh_moment_y_Nm"] + 1e-9
+
+
+def test_without_roll_inertia_zeroes_only_the_axis_row():
+    from railslosh.slosh.base import without_roll_inertia
+
+    body = RigidBody(100.0, np.array([0.1, 0.0, 0.5]), np.diag([3.0, 40.0, 41.0]))
+    b2 = without_roll_inertia(body)
+    c = body.centroid
+    J_O = lambda b: b.inertia + b.mass * (c @ c * np.eye(3) - np.outer(c, c))  # noqa: E731
+    assert np.allclose(J_O(b2)[0], 0) and np.allclose(J_O(b2)[:, 0], 0)
+    assert np.allclose(J_O(b2)[1:, 1:], J_O(body)[1:, 1:])
+    assert b2.mass == body.mass and np.allclose(b2.centroid, body.centroid)
+
+
+def _roll_after(sc, phi0: float, end: float) -> float:
+    from railslosh.simulation import Simulation, build
+
+    _, _, model = build(sc)
+    model.y[L.PHC] += phi0
+    Simulation(model, end, sc.run.exchange_step).run()
+    return abs(model.y[L.PHC] - model.q_eq[L.PHC])
+
+
+def test_cfd_coupled_roll_perturbation_decays(monkeypatch):
+    """Coupled CFD at 50 %, car body released with 1e-4 rad of roll: the roll mode decays.
+    With the rigid roll inertia frozen into the wagon (a cylinder's wall pressure has no
+    moment about its axis, so the real liquid carries none) the lagged remainder pumps the
+    5 Hz roll mode instead: the same run then grows."""
+    from railslosh.tank.cylinder import CylinderTank
+
+    sc = _sc(slosh={"model": "cfd", "cells": 6000}, run={"end_time": 3.0, "initial_speed": 0.0})
+    assert _roll_after(sc, 1e-4, 3.0) < 1e-5
+    monkeypatch.setattr(CylinderTank, "axisymmetric_x", False)
+    assert _roll_after(sc, 1e-4, 3.0) > 1e-4
