@@ -83,7 +83,12 @@ def _summary_table(summary: dict, out: Path | None) -> None:
 
 
 def _interrupt(signum, frame) -> None:
-    raise KeyboardInterrupt
+    """First Ctrl-C / SIGTERM: finish the exchange step, write what was computed. Second: now."""
+    from .simulation import StopRequest
+
+    if StopRequest.requested:
+        raise KeyboardInterrupt
+    StopRequest.request()
 
 
 def cmd_run(args) -> int:
@@ -102,6 +107,10 @@ def cmd_run(args) -> int:
     from .simulation import build
 
     build(sc)  # validates geometry and model settings before anything is written
+    from .simulation import StopRequest
+
+    if StopRequest.requested:
+        raise KeyboardInterrupt
     cb, prog = _progress(sc.run.end_time, args.quiet)
     try:
         res = simulate(sc, callbacks=[cb] if cb else None)

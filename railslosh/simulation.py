@@ -37,6 +37,19 @@ class Callback:
     name: str = ""
 
 
+class StopRequest:
+    """A stop asked for from outside the time loop (a signal handler): the loop ends after
+    the current exchange step, as after Ctrl-C. Setting a flag rather than raising keeps the
+    interrupt out of library code (numba's cache loader turns a KeyboardInterrupt raised
+    inside it into a SystemError)."""
+
+    requested = False
+
+    @classmethod
+    def request(cls) -> None:
+        cls.requested = True
+
+
 @dataclass
 class Simulation:
     """Runs ``model.advance(dt)`` to ``stop_time``, calling the callbacks on their schedules.
@@ -77,7 +90,7 @@ class Simulation:
                 self.model.advance(self.dt)
                 self.iteration += 1
                 self._fire()
-                if self.wall_time_limit and time.perf_counter() - t0 > self.wall_time_limit:
+                if StopRequest.requested or (self.wall_time_limit and time.perf_counter() - t0 > self.wall_time_limit):
                     self.interrupted = True
                     break
         except KeyboardInterrupt:

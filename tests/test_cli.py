@@ -128,7 +128,8 @@ def test_sigint_stops_cleanly(tmp_path):
 
     out = tmp_path / "sig"
     p = subprocess.Popen([sys.executable, "-m", "railslosh.cli", "run", EXAMPLE, "--out", str(out),
-                          "--set", "run.end_time=36000", "--set", "output.figures=false"],
+                          "--set", "run.end_time=36000", "--set", "output.figures=false",
+                          "--set", "slosh.model=rigid"],
                          stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True)
     first = p.stderr.readline()  # the progress log's first line: the time loop has started
     assert "t =" in first
