@@ -23,6 +23,26 @@ DD_SCALE = 1.0  # coarse Dirichlet diagonal = DD_SCALE * sum over the children (
 # ------------------------------------------------------------------ matrix-free kernels
 
 
+@njit(inline="always")
+def neighbour_sum(x, cx, cy, cz, i, j, k, nx, ny, nz):
+    """sum over the 6 faces of cell (i, j, k) of c_face * x_neighbour (the off-diagonal part of
+    the 7-point operator A x = diag x - sum c x_nb; closed or outer faces contribute 0)."""
+    s = 0.0
+    if i > 0:
+        s += cx[i, j, k] * x[i - 1, j, k]
+    if i < nx - 1:
+        s += cx[i + 1, j, k] * x[i + 1, j, k]
+    if j > 0:
+        s += cy[i, j, k] * x[i, j - 1, k]
+    if j < ny - 1:
+        s += cy[i, j + 1, k] * x[i, j + 1, k]
+    if k > 0:
+        s += cz[i, j, k] * x[i, j, k - 1]
+    if k < nz - 1:
+        s += cz[i, j, k + 1] * x[i, j, k + 1]
+    return s
+
+
 @njit(parallel=True, cache=True)
 def apply_a(x: np.ndarray, cx: np.ndarray, cy: np.ndarray, cz: np.ndarray, diag: np.ndarray, out: np.ndarray) -> None:
     """out = A x = diag x - sum_faces c x_nb."""
@@ -36,18 +56,7 @@ def apply_a(x: np.ndarray, cx: np.ndarray, cy: np.ndarray, cz: np.ndarray, diag:
                     out[i, j, k] = 0.0
                     continue
                 s = dg * x[i, j, k]
-                if i > 0:
-                    s -= cx[i, j, k] * x[i - 1, j, k]
-                if i < nx - 1:
-                    s -= cx[i + 1, j, k] * x[i + 1, j, k]
-                if j > 0:
-                    s -= cy[i, j, k] * x[i, j - 1, k]
-                if j < ny - 1:
-                    s -= cy[i, j + 1, k] * x[i, j + 1, k]
-                if k > 0:
-                    s -= cz[i, j, k] * x[i, j, k - 1]
-                if k < nz - 1:
-                    s -= cz[i, j, k + 1] * x[i, j, k + 1]
+                s -= neighbour_sum(x, cx, cy, cz, i, j, k, nx, ny, nz)
                 out[i, j, k] = s
 
 
@@ -72,18 +81,7 @@ def residual(
                     r[i, j, k] = 0.0
                     continue
                 s = dg * x[i, j, k]
-                if i > 0:
-                    s -= cx[i, j, k] * x[i - 1, j, k]
-                if i < nx - 1:
-                    s -= cx[i + 1, j, k] * x[i + 1, j, k]
-                if j > 0:
-                    s -= cy[i, j, k] * x[i, j - 1, k]
-                if j < ny - 1:
-                    s -= cy[i, j + 1, k] * x[i, j + 1, k]
-                if k > 0:
-                    s -= cz[i, j, k] * x[i, j, k - 1]
-                if k < nz - 1:
-                    s -= cz[i, j, k + 1] * x[i, j, k + 1]
+                s -= neighbour_sum(x, cx, cy, cz, i, j, k, nx, ny, nz)
                 r[i, j, k] = b[i, j, k] - s
 
 
@@ -108,18 +106,7 @@ def smooth(
                 if dg == 0.0:
                     continue
                 s = b[i, j, k]
-                if i > 0:
-                    s += cx[i, j, k] * x[i - 1, j, k]
-                if i < nx - 1:
-                    s += cx[i + 1, j, k] * x[i + 1, j, k]
-                if j > 0:
-                    s += cy[i, j, k] * x[i, j - 1, k]
-                if j < ny - 1:
-                    s += cy[i, j + 1, k] * x[i, j + 1, k]
-                if k > 0:
-                    s += cz[i, j, k] * x[i, j, k - 1]
-                if k < nz - 1:
-                    s += cz[i, j, k + 1] * x[i, j, k + 1]
+                s += neighbour_sum(x, cx, cy, cz, i, j, k, nx, ny, nz)
                 x[i, j, k] = s / dg
 
 
@@ -147,18 +134,7 @@ def smooth_symmetric(
                         if dg == 0.0:
                             continue
                         s = b[i, j, k]
-                        if i > 0:
-                            s += cx[i, j, k] * x[i - 1, j, k]
-                        if i < nx - 1:
-                            s += cx[i + 1, j, k] * x[i + 1, j, k]
-                        if j > 0:
-                            s += cy[i, j, k] * x[i, j - 1, k]
-                        if j < ny - 1:
-                            s += cy[i, j + 1, k] * x[i, j + 1, k]
-                        if k > 0:
-                            s += cz[i, j, k] * x[i, j, k - 1]
-                        if k < nz - 1:
-                            s += cz[i, j, k + 1] * x[i, j, k + 1]
+                        s += neighbour_sum(x, cx, cy, cz, i, j, k, nx, ny, nz)
                         x[i, j, k] = s / dg
 
 
