@@ -107,13 +107,16 @@ def cmd_run(args) -> int:
     from .simulation import build
 
     build(sc)  # validates geometry and model settings before anything is written
+    from .io.fields import field_writer_every
+
+    field_writer_every(sc)
     from .simulation import StopRequest
 
     if StopRequest.requested:
         raise KeyboardInterrupt
     cb, prog = _progress(sc.run.end_time, args.quiet)
     try:
-        res = simulate(sc, callbacks=[cb] if cb else None)
+        res = simulate(sc, callbacks=[cb] if cb else None, fields_dir=out / "fields")
     finally:
         if prog is not None:
             prog.stop()

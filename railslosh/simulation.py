@@ -9,6 +9,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -211,13 +212,21 @@ def build(scenario):
     return tank, slosh, CoupledModel(scenario, slosh)
 
 
-def simulate(scenario, callbacks: list[Callback] | None = None, wall_time_limit: float | None = None) -> Result:
-    """Run a scenario in memory and return its Result (``.summary``, ``.timeseries``)."""
+def simulate(scenario, callbacks: list[Callback] | None = None, wall_time_limit: float | None = None,
+             fields_dir: Path | None = None) -> Result:
+    """Run a scenario in memory and return its Result (``.summary``, ``.timeseries``).
+
+    ``fields_dir``: where the CFD fields go at ``output.fields_interval`` (VTK, ``io/fields.py``).
+    """
+    from .io.fields import FieldWriter, field_writer_every
     from .io.timeseries import to_dataset
 
+    every = field_writer_every(scenario)
     _, _, model = build(scenario)
     rec = Recorder()
     cbs = [Callback(IterationInterval(output_every(scenario)), rec, "output")]
+    if every is not None and fields_dir is not None:
+        cbs.append(Callback(IterationInterval(every), FieldWriter(fields_dir), "fields"))
     cbs += callbacks or []
     sim = Simulation(model, scenario.run.end_time, scenario.run.exchange_step, cbs,
                      wall_time_limit=wall_time_limit)

@@ -140,3 +140,25 @@ def test_sigint_stops_cleanly(tmp_path):
     s = json.loads((out / "summary.json").read_text())
     assert s["complete"] is False and s["interrupted"] is True
     assert (out / "timeseries.nc").is_file()
+
+
+def test_cfd_fields_written_for_paraview(tmp_path):
+    """output.fields_interval: one .vti per interval with the liquid fraction, and a .pvd."""
+    pytest.importorskip("pyevtk")
+    out = tmp_path / "f"
+    rc = main(["run", EXAMPLE, "--out", str(out), "--quiet", "--set", "run.end_time=0.2",
+               "--set", "slosh.cells=3000", "--set", "output.fields_interval=0.1", "--set", "output.figures=false"])
+    assert rc == 0
+    vti = sorted((out / "fields").glob("liquid_*.vti"))
+    assert len(vti) == 3  # t = 0, 0.1, 0.2
+    head = vti[0].read_bytes()[:4000]
+    assert b"ImageData" in head and b"fraction" in head and b"velocity" in head
+    pvd = (out / "fields" / "liquid.pvd").read_text()
+    assert pvd.count("<DataSet") == 3 and 'timestep="0.2' in pvd
+
+
+def test_fields_interval_needs_cfd(tmp_path, capsys):
+    out = tmp_path / "never"
+    rc = main(["run", EXAMPLE, "--out", str(out), "--set", "slosh.model=rigid", "--set", "output.fields_interval=0.1"])
+    assert rc == 2 and "output.fields_interval" in capsys.readouterr().err
+    assert not out.exists()

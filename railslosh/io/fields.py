@@ -1,0 +1,74 @@
+"""Free-surface output for ParaView: VTK image data (``.vti``) of the CFD fields at
+``output.fields_interval``, with a ``.pvd`` time series (pyevtk, the optional extra ``vtk``).
+
+The ``.pvd`` index is rewritten after every file, so an interrupted run leaves a valid series.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ScenarioError
+
+
+def field_writer_every(scenario) -> int | None:
+    """Exchange steps between field outputs, or None when no field output is asked for."""
+    fi = scenario.output.fields_interval
+    if fi is None:
+        return None
+    n = fi / scenario.run.exchange_step
+    if abs(n - round(n)) > 1e-9 * max(n, 1.0) or round(n) < 1:
+        raise ScenarioError("output.fields_interval", fi,
+                            f"must be a whole multiple of run.exchange_step = {scenario.run.exchange_step}")
+    if scenario.slosh.model != "cfd":
+        raise ScenarioError("output.fields_interval", fi, "field output needs slosh.model = 'cfd'")
+    try:
+        import pyevtk  # noqa: F401
+    except ModuleNotFoundError:
+        raise ScenarioError("output.fields_interval", fi,
+                            "needs pyevtk: pip install 'railslosh[vtk]'") from None
+    return int(round(n))
+
+
+class FieldWriter:
+    """Callback action: writes ``folder/liquid_NNNNN.vti`` and ``folder/liquid.pvd``.
+
+    Cell data: ``fraction`` (liquid volume fraction of the open volume), ``open`` (cut-cell
+    open fraction), ``pressure`` (Pa, gauge, 0 in the gas), ``velocity`` (m/s, tank frame).
+    Coordinates: tank frame (x forward, y right, z down), m.
+    """
+
+    def __init__(self, folder: Path) -> None:
+        self.folder = Path(folder)
+        self.folder.mkdir(parents=True, exist_ok=True)
+        self.files: list[tuple[str, float]] = []
+        self.count = 0
+
+    def _write_index(self) -> None:
+        """liquid.pvd for all files so far (pyevtk's VtkGroup closes on save: build it anew)."""
+        import os
+
+        from pyevtk.vtk import VtkGroup
+
+        part = self.folder / "liquid.part"
+        group = VtkGroup(str(part))
+        for path, t in self.files:
+            group.addFile(filepath=path, sim_time=t)
+        group.save()
+        os.replace(self.folder / "liquid.part.pvd", self.folder / "liquid.pvd")
+
+    def __call__(self, sim) -> None:
+        from pyevtk.hl import imageToVTK
+
+        f = sim.model.slosh.fields()
+        c = np.ascontiguousarray
+        vel = f["velocity"]
+        name = str(self.folder / f"liquid_{self.count:05d}")
+        imageToVTK(name, origin=tuple(float(v) for v in f["origin"]), spacing=tuple(float(v) for v in f["spacing"]),
+                   cellData={"fraction": c(f["fraction"]), "open": c(f["open"]), "pressure": c(f["pressure"]),
+                             "velocity": (c(vel[0]), c(vel[1]), c(vel[2]))})
+        self.files.append((name + ".vti", float(sim.time)))
+        self._write_index()
+        self.count += 1
