@@ -165,7 +165,6 @@ class OutputConfig(BaseModel):
     figures: bool = Field(True, description="Write figures/*.png.")
     interval: float | None = Field(None, gt=0, description="Time-series sampling interval, s; empty: run.exchange_step.")
     fields_interval: float | None = Field(None, gt=0, description="CFD: interval of VTK field output, s; empty: none.")
-    checkpoint_interval: float | None = Field(None, gt=0, description="Interval of checkpoints for --restart, s; empty: none.")
 
 
 class Scenario(BaseModel):
