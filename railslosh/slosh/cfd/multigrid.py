@@ -24,6 +24,17 @@ DD_SCALE = 1.0  # coarse Dirichlet diagonal = DD_SCALE * sum over the children (
 
 
 @njit(inline="always")
+def box_sum(arr, a0, a1, b0, b1, c0, c1):
+    """Sum of arr[a0:a1, b0:b1, c0:c1] (the fine entries under one coarse cell or face)."""
+    s = 0.0
+    for a in range(a0, a1):
+        for b in range(b0, b1):
+            for c in range(c0, c1):
+                s += arr[a, b, c]
+    return s
+
+
+@njit(inline="always")
 def neighbour_sum(x, cx, cy, cz, i, j, k, nx, ny, nz):
     """sum over the 6 faces of cell (i, j, k) of c_face * x_neighbour (the off-diagonal part of
     the 7-point operator A x = diag x - sum c x_nb; closed or outer faces contribute 0)."""
@@ -161,37 +172,16 @@ def coarsen(
         I = np.int64(I_)
         for J in range(m1 + 1):
             for K in range(m2 + 1):
+                a0, b0, c0 = r0 * I, r1 * J, r2 * K
+                a1, b1, c1 = min(a0 + r0, n0), min(b0 + r1, n1), min(c0 + r2, n2)
                 if J < m1 and K < m2:
-                    s = 0.0
-                    a = r0 * I
-                    if a <= n0:
-                        for b in range(r1 * J, min(r1 * J + r1, n1)):
-                            for c in range(r2 * K, min(r2 * K + r2, n2)):
-                                s += cxf[a, b, c]
-                    cxc[I, J, K] = s / r0
+                    cxc[I, J, K] = (box_sum(cxf, a0, a0 + 1, b0, b1, c0, c1) if a0 <= n0 else 0.0) / r0
                 if I < m0 and K < m2:
-                    s = 0.0
-                    b = r1 * J
-                    if b <= n1:
-                        for a in range(r0 * I, min(r0 * I + r0, n0)):
-                            for c in range(r2 * K, min(r2 * K + r2, n2)):
-                                s += cyf[a, b, c]
-                    cyc[I, J, K] = s / r1
+                    cyc[I, J, K] = (box_sum(cyf, a0, a1, b0, b0 + 1, c0, c1) if b0 <= n1 else 0.0) / r1
                 if I < m0 and J < m1:
-                    s = 0.0
-                    c = r2 * K
-                    if c <= n2:
-                        for a in range(r0 * I, min(r0 * I + r0, n0)):
-                            for b in range(r1 * J, min(r1 * J + r1, n1)):
-                                s += czf[a, b, c]
-                    czc[I, J, K] = s / r2
+                    czc[I, J, K] = (box_sum(czf, a0, a1, b0, b1, c0, c0 + 1) if c0 <= n2 else 0.0) / r2
                 if I < m0 and J < m1 and K < m2:
-                    s = 0.0
-                    for a in range(r0 * I, min(r0 * I + r0, n0)):
-                        for b in range(r1 * J, min(r1 * J + r1, n1)):
-                            for c in range(r2 * K, min(r2 * K + r2, n2)):
-                                s += ddf[a, b, c]
-                    ddc[I, J, K] = DD_SCALE * s
+                    ddc[I, J, K] = DD_SCALE * box_sum(ddf, a0, a1, b0, b1, c0, c1)
     for I_ in prange(m0):
         I = np.int64(I_)
         for J in range(m1):
