@@ -121,6 +121,7 @@ class SloshConfig(BaseModel):
     cells: int = Field(132352, ge=1000, le=20_000_000, description="CFD: target number of cells over the tank's bounding box; 1000 .. 2e7 (the paper: 81900 / 132352 / 211276).")
     cell_size: float | None = Field(None, gt=0, description="CFD: cube cell edge, m; overrides 'cells' when given.")
     cfl: float = Field(0.4, gt=0, le=1, description="CFD: target CFL number of the adaptive time step, dimensionless; 0 < cfl <= 1.")
+    symmetry: Literal["auto", "mirror", "none"] = Field("auto", description="CFD: use the y = 0 mirror plane of a straight-braking run. 'mirror': solve the half y >= 0 with a symmetry plane (exactly zero lateral force, roll and yaw moment; half the cells at the same resolution); 'none': the whole tank; 'auto': 'mirror' when the tank and the motion are both mirror-symmetric (coupled straight braking, prescribed braking, a table without lateral, roll or yaw columns), else 'none'.")
 
 
 class CouplingConfig(BaseModel):
@@ -165,6 +166,7 @@ class OutputConfig(BaseModel):
     figures: bool = Field(True, description="Write figures/*.png.")
     interval: float | None = Field(None, gt=0, description="Time-series sampling interval, s; empty: run.exchange_step.")
     fields_interval: float | None = Field(None, gt=0, description="CFD: interval of VTK field output, s; empty: none.")
+    checkpoint_interval: float = Field(10.0, gt=0, description="Simulated time between restart checkpoints (checkpoint.pkl, for 'railslosh run --restart'), s; > 0 and a whole multiple of run.exchange_step (the default 10.0 is rounded to the nearest whole number of exchange steps). A final checkpoint is also written when the run ends or is stopped.")
 
 
 class Scenario(BaseModel):

@@ -109,7 +109,9 @@ def test_from_scenario_box_and_cylinder() -> None:
 
     sc = scenario_from_dict({"slosh": {"model": "cfd", "cells": 2000, "cfl": 0.3}, "tank": {"shape": "box"}})
     m = CFDModel.from_scenario(sc)
-    assert abs(m.solver.grid.cells / 2000 - 1) < 0.2
+    assert m.solver.grid.mirror_y  # symmetry "auto", coupled straight braking: the half y >= 0
+    assert abs(m.solver.grid.resolution_cells / 2000 - 1) < 0.2
+    assert m.solver.grid.resolution_cells == 2 * m.solver.grid.cells
     assert m.solver.set.cfl == 0.3
     assert m.mass == pytest.approx(1000.0 * 0.5 * 12.5 * 2.57 * 2.57, rel=1e-12)
     loads = m.initialize(TankState.at_rest(9.81))
@@ -119,7 +121,12 @@ def test_from_scenario_box_and_cylinder() -> None:
     assert not m.solver.grid.is_box
     loads = m.initialize(TankState.at_rest(9.81))
     assert abs(loads.force[2] / (m.mass * 9.81) - 1) < 0.01
-    assert set(m.fields()) >= {"fraction", "pressure", "velocity"}
+    fields = m.fields()
+    assert set(fields) >= {"fraction", "pressure", "velocity"}
+    assert fields["fraction"].shape[1] == 2 * m.solver.grid.n[1]  # unfolded onto the whole tank
+    sc = scenario_from_dict({"slosh": {"model": "cfd", "cells": 2000, "symmetry": "none"}, "tank": {"shape": "box"}})
+    m = CFDModel.from_scenario(sc)
+    assert not m.solver.grid.mirror_y and abs(m.solver.grid.cells / 2000 - 1) < 0.2
 
 
 def test_pressure_non_convergence_raises() -> None:

@@ -85,3 +85,25 @@ def test_fill_below_plane_is_exact() -> None:
     p = lo + rng.random((400_000, 3)) * (h * np.array(n))
     est = np.mean(p @ g >= 0.1) * np.prod(h * np.array(n))
     assert f.sum() * np.prod(h) == pytest.approx(est, rel=5e-3)
+
+
+def test_clip_and_restore_conserve_volume() -> None:
+    """Fractions pushed outside [0, 1] (as a breaking wave leaves them after the split
+    sweeps): clipping alone loses volume; clip + restore_volume keeps the total to
+    round-off, leaves every cell in [0, 1] and touches only interface cells."""
+    from railslosh.slosh.cfd.repair import clip_fraction, restore_volume
+
+    rng = np.random.default_rng(3)
+    f = np.clip(rng.normal(0.5, 0.6, (12, 5, 9)), -0.05, 1.05)
+    vol = rng.uniform(0.2, 1.0, f.shape)
+    total = float((f * vol).sum())
+    g = f.copy()
+    part = np.zeros(12)
+    clipped = clip_fraction(g, vol, part)
+    assert abs(clipped) > 1e-3  # clipping alone changes the volume
+    inner = (g > 0.0) & (g < 1.0)
+    left = restore_volume(g, vol, clipped, part)
+    assert abs(left) < 1e-12 * total  # everything fitted (round-off only)
+    assert abs(float((g * vol).sum()) - total) < 1e-12 * total
+    assert g.min() >= 0.0 and g.max() <= 1.0
+    assert np.array_equal(g[~inner], np.clip(f, 0.0, 1.0)[~inner])

@@ -9,7 +9,9 @@ advecting velocity, with the advected value at the mid-points reconstructed by M
 
 (A: advecting velocity at the mid-points, by averaging the two nearest staggered values).
 It is TVD under forward Euler for Courant numbers below 1/2 and second order away from
-extrema. Walls carry A = 0, so no ghost values are needed.
+extrema. Walls carry A = 0, so no ghost values are needed. With ``ymir`` the lower y
+boundary is a symmetry plane: values beyond it are mirror images (u, w even; v odd), so
+the limited slopes next to the plane are those of the whole domain.
 """
 
 from __future__ import annotations
@@ -29,14 +31,20 @@ def sh(i: int, j: int, k: int, d: int, s: int) -> tuple[int, int, int]:
 
 
 @njit(cache=True)
-def at_clamped(q: np.ndarray, i: int, j: int, k: int, e: int, s: int) -> float:
-    """q at (i, j, k) shifted by s along e, clamped to the array (zero gradient)."""
+def at_clamped(q: np.ndarray, i: int, j: int, k: int, e: int, s: int, d: int = 0, ymir: bool = False) -> float:
+    """q (component d) at (i, j, k) shifted by s along e, clamped to the array (zero
+    gradient); with ``ymir`` mirrored across the lower y boundary (v odd, u and w even)."""
     n0, n1, n2 = q.shape
     if e == 0:
         ii = min(max(i + s, 0), n0 - 1)
         return q[ii, j, k]
     if e == 1:
-        jj = min(max(j + s, 0), n1 - 1)
+        jj = j + s
+        if ymir and jj < 0:
+            if d == 1:
+                return -q[i, min(-jj, n1 - 1), k]
+            return q[i, min(-jj - 1, n1 - 1), k]
+        jj = min(max(jj, 0), n1 - 1)
         return q[i, jj, k]
     kk = min(max(k + s, 0), n2 - 1)
     return q[i, j, kk]
@@ -58,15 +66,16 @@ def advection_term(
     j: int,
     k: int,
     h: np.ndarray,
+    ymir: bool = False,
 ) -> float:
     """(u . grad) q at the interior q-point (i, j, k) of component d."""
     q0 = q[i, j, k]
     tot = 0.0
     for e in range(3):
-        qm2 = at_clamped(q, i, j, k, e, -2)
-        qm1 = at_clamped(q, i, j, k, e, -1)
-        qp1 = at_clamped(q, i, j, k, e, 1)
-        qp2 = at_clamped(q, i, j, k, e, 2)
+        qm2 = at_clamped(q, i, j, k, e, -2, d, ymir)
+        qm1 = at_clamped(q, i, j, k, e, -1, d, ymir)
+        qp1 = at_clamped(q, i, j, k, e, 1, d, ymir)
+        qp2 = at_clamped(q, i, j, k, e, 2, d, ymir)
         if e == d:
             ap = 0.5 * (q0 + qp1)
             am = 0.5 * (qm1 + q0)

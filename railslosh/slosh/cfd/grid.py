@@ -9,6 +9,11 @@ The walls are described by the open fractions of Hirt & Sicilian (1985, "FAVOR")
 (open volume fraction of each cell) and ``ax, ay, az`` (open area fraction of each face).
 The faces on the boundary of the box are always closed (fraction 0). A rectangular
 (``box``) tank fills the box exactly: every cell is open.
+
+With ``mirror_y`` the grid covers only the half y >= 0 of a tank that is mirror-symmetric
+about the x-z plane: the lower y boundary is the symmetry plane (closed to flow: v = 0 there),
+and ``ay_mirror`` keeps the open fractions that the full grid has on that plane (needed for
+the wall patches of the cut cells next to it).
 """
 
 from __future__ import annotations
@@ -32,11 +37,25 @@ class Grid:
     ay: np.ndarray
     az: np.ndarray
     tank: Any = None  # the TankShape the fractions came from (None: box)
+    mirror_y: bool = False  # the half y >= 0 of a y-symmetric problem (lower y face: symmetry plane)
+    ay_mirror: np.ndarray | None = None  # (nx, nz) full-grid open fractions on the symmetry plane
 
     @property
     def cells(self) -> int:
         """Number of cells in the bounding box."""
         return int(np.prod(self.n))
+
+    @property
+    def resolution_cells(self) -> int:
+        """Cells the whole bounding box holds at this spacing (twice ``cells`` with mirror_y)."""
+        return self.cells * (2 if self.mirror_y else 1)
+
+    def extent(self) -> np.ndarray:
+        """Edge lengths of the whole bounding box (both halves with mirror_y), m."""
+        e = self.h * np.array(self.n, float)
+        if self.mirror_y:
+            e[1] *= 2.0
+        return e
 
     @property
     def cell_volume(self) -> float:
@@ -82,25 +101,50 @@ def box_grid(
     cells: int | None = None,
     cell_size: float | None = None,
     n: tuple[int, int, int] | None = None,
+    mirror_y: bool = False,
 ) -> Grid:
     """Grid filling a rectangular tank ``length x width x height`` centred at O.
 
     The number of cells per direction is ``round(extent / edge)`` (at least 1), the edge
     taken from ``cell_size`` or from ``cells`` over the box; the spacing is then adjusted per
-    direction so that the walls lie on faces (cells are near-cubes). ``n`` overrides both.
+    direction so that the walls lie on faces (cells are near-cubes). ``n`` overrides both
+    (``n`` counts the whole box). ``mirror_y``: keep the half y >= 0 (ny rounded up to even).
     """
     extent = np.array([length, width, height], float)
     if n is None:
         edge = _sizes(extent, cells, cell_size)
         n = tuple(max(1, int(round(e / edge))) for e in extent)  # type: ignore[assignment]
     assert n is not None
+    n = tuple(int(v) for v in n)  # type: ignore[assignment]
+    if mirror_y and n[1] % 2:
+        n = (n[0], n[1] + 1, n[2])
     h = extent / np.array(n, float)
     vol = np.ones(n)
     ax = np.ones((n[0] + 1, n[1], n[2]))
     ay = np.ones((n[0], n[1] + 1, n[2]))
     az = np.ones((n[0], n[1], n[2] + 1))
     _close_boundary(ax, ay, az)
-    return Grid(tuple(int(v) for v in n), h, -0.5 * extent, vol, ax, ay, az)  # type: ignore[arg-type]
+    grid = Grid(n, h, -0.5 * extent, vol, ax, ay, az)  # type: ignore[arg-type]
+    return _half(grid) if mirror_y else grid
+
+
+def _half(g: Grid) -> Grid:
+    """The half j >= ny/2 (y >= 0) of a full grid with even ny, centred on y = 0."""
+    nx, ny, nz = g.n
+    if ny % 2:
+        raise ValueError("mirror_y needs an even number of cells across y")
+    m = ny // 2
+    lo = g.lo.copy()
+    if abs(lo[1] + m * g.h[1]) > 1e-9 * max(1.0, abs(lo[1])):
+        raise ValueError("mirror_y needs a grid centred on y = 0")
+    lo[1] = 0.0
+    ay = g.ay[:, m:].copy()
+    ay_mirror = ay[:, 0].copy()
+    ay[:, 0] = 0.0
+    return Grid(
+        (nx, m, nz), g.h.copy(), lo, g.vol[:, m:].copy(), g.ax[:, m:].copy(), ay, g.az[:, m:].copy(), g.tank,
+        mirror_y=True, ay_mirror=ay_mirror,
+    )
 
 
 def _close_boundary(ax: np.ndarray, ay: np.ndarray, az: np.ndarray) -> None:
@@ -109,20 +153,27 @@ def _close_boundary(ax: np.ndarray, ay: np.ndarray, az: np.ndarray) -> None:
     az[:, :, 0], az[:, :, -1] = 0.0, 0.0
 
 
-def tank_grid(tank: Any, cells: int | None = None, cell_size: float | None = None, vol_min: float = 1e-3) -> Grid:
+def tank_grid(
+    tank: Any, cells: int | None = None, cell_size: float | None = None, vol_min: float = 1e-3, mirror_y: bool = False
+) -> Grid:
     """Cube grid centred on ``tank.bounds()`` with FAVOR fractions from
     ``tank.cell_fractions`` (the railslosh.tank API: vol (nx,ny,nz), ax (nx+1,ny,nz), ay, az
-    open fractions); cut cells below ``vol_min`` are closed."""
+    open fractions); cut cells below ``vol_min`` are closed. ``cells`` counts the whole
+    box; ``mirror_y`` keeps the half y >= 0 (ny rounded up to even; the tank must be
+    symmetric about y = 0)."""
     lo, hi = (np.asarray(b, float) for b in tank.bounds())
     extent = hi - lo
     edge = _sizes(extent, cells, cell_size)
     n = tuple(max(1, int(np.ceil(e / edge - 1e-9))) for e in extent)
+    if mirror_y and n[1] % 2:
+        n = (n[0], n[1] + 1, n[2])
     h = np.full(3, edge)
     lo = 0.5 * (lo + hi) - 0.5 * h * np.array(n)  # centred: symmetric tanks stay symmetric
     vol, ax, ay, az = (np.array(a, float) for a in tank.cell_fractions(lo, h, n))
     _close_boundary(ax, ay, az)
     _drop_slivers(vol, ax, ay, az, vol_min)
-    return Grid(n, h, lo, vol, ax, ay, az, tank)  # type: ignore[arg-type]
+    grid = Grid(n, h, lo, vol, ax, ay, az, tank)  # type: ignore[arg-type]
+    return _half(grid) if mirror_y else grid
 
 
 def _drop_slivers(vol: np.ndarray, ax: np.ndarray, ay: np.ndarray, az: np.ndarray, vol_min: float) -> None:

@@ -146,9 +146,16 @@ def wall_loads(
     al: np.ndarray,
     part: np.ndarray,
     out: np.ndarray,
+    ymir: bool,
+    ay_mir: np.ndarray,
 ) -> None:
     """out[0:3] = pressure + shear force of the liquid on the walls, out[3:6] = its moment
-    about O, out[6:9] = the shear force alone; tank frame. part (nx, 9) is scratch."""
+    about O, out[6:9] = the shear force alone; tank frame. part (nx, 9) is scratch.
+
+    With ``ymir`` the lower y boundary is a symmetry plane, not a wall: it carries no load,
+    and the cut cells next to it take their wall patch from the whole grid's open fractions
+    there (``ay_mir`` (nx, nz); any array of that shape without ``ymir``). The result is
+    then the half tank's; :func:`mirror_loads` adds the mirror image."""
     nx, ny, nz = f.shape
     for i_ in range(nx):
         i = np.int64(i_)
@@ -200,7 +207,8 @@ def wall_loads(
                     # open volume fraction normal to W (PLIC of the wall), at the foot of
                     # the normal from the cell centre
                     W0 = (ax[i, j, k] - ax[i + 1, j, k]) * h[1] * h[2]
-                    W1 = (ay[i, j, k] - ay[i, j + 1, k]) * h[0] * h[2]
+                    aym = ay_mir[i, k] if (ymir and j == 0) else ay[i, j, k]
+                    W1 = (aym - ay[i, j + 1, k]) * h[0] * h[2]
                     W2 = (az[i, j, k] - az[i, j, k + 1]) * h[0] * h[1]
                     if W0 == 0.0 and W1 == 0.0 and W2 == 0.0:
                         continue
@@ -277,7 +285,7 @@ def wall_loads(
                     for side in range(2):
                         sgn = -1.0 if side == 0 else 1.0
                         closed = (am if side == 0 else ap) <= 0.0
-                        if not closed:
+                        if not closed or (ymir and d == 1 and side == 0 and j == 0):
                             continue
                         off = 0.5 * sgn * h[d]
                         cx = xc + (off if d == 0 else 0.0)
@@ -313,6 +321,16 @@ def wall_loads(
                                 part[i, 5] += e2
     for q in range(9):
         out[q] = part[:, q].sum()
+
+
+def mirror_loads(out: np.ndarray) -> None:
+    """Loads of the whole tank from those of its half y >= 0 (in place on the 9 values of
+    :func:`wall_loads`): the mirror image of a load (F, M) at (x, y, z) is (Fx, -Fy, Fz) at
+    (x, -y, z), whose moment is (-Mx, My, -Mz); so F = (2 Fx, 0, 2 Fz), M = (0, 2 My, 0)."""
+    for q in (0, 2, 4, 6, 8):
+        out[q] *= 2.0
+    for q in (1, 3, 5, 7):
+        out[q] = 0.0
 
 
 @njit(cache=True)

@@ -27,6 +27,33 @@ def _box_body(length: float, width: float, height: float, fill: float, rho: floa
     return RigidBody(m, c, J)
 
 
+def motion_mirror_symmetric(scenario: Any) -> bool:
+    """True when the tank motion of a scenario keeps the x-z plane a mirror plane: coupled
+    straight-track braking (the wagon model is symmetric about it), prescribed braking, or a
+    motion table whose ay, wx, wz, alphax, alphaz columns are all zero."""
+    if scenario.run.mode == "coupled" or scenario.motion.kind == "braking":
+        return True
+    from ...prescribed import TableMotion
+
+    table = TableMotion(scenario.motion.file)
+    return bool(np.all(table.data[:, [2, 4, 6, 7, 9]] == 0.0))
+
+
+def use_mirror(scenario: Any, tank: Any = None) -> bool:
+    """Whether a CFD run solves the half y >= 0 (``slosh.symmetry``; see the schema)."""
+    from ...errors import ScenarioError
+
+    mode = scenario.slosh.symmetry
+    if mode == "none":
+        return False
+    ok_tank = bool(getattr(tank, "mirror_y", True))  # every tank railslosh builds is symmetric about y = 0
+    ok_motion = motion_mirror_symmetric(scenario)
+    if mode == "mirror" and not (ok_tank and ok_motion):
+        what = "tank" if not ok_tank else "motion table (ay, wx, wz, alphax or alphaz is not zero)"
+        raise ScenarioError("slosh.symmetry", mode, f"needs a mirror-symmetric tank and motion; the {what} is not")
+    return ok_tank and ok_motion
+
+
 @register
 class CFDModel(SloshModel):
     """3-D incompressible laminar Navier-Stokes with a geometric VOF free surface."""
@@ -47,8 +74,7 @@ class CFDModel(SloshModel):
         self.fill = float(fill)
         self.gravity = float(gravity)
         if frozen is None:
-            lo = grid.lo
-            ext = -2.0 * lo
+            ext = grid.extent()
             frozen = _box_body(ext[0], ext[1], ext[2], fill, density) if grid.is_box else RigidBody.empty()
         super().__init__(frozen)
         self._initialized = False
@@ -62,10 +88,11 @@ class CFDModel(SloshModel):
             from ...tank import build_tank
 
             tank = build_tank(tc)
+        mirror = use_mirror(scenario, tank)
         if plain_box:  # walls on cell faces: no cut cells
-            grid = box_grid(tc.length, tc.width, tc.height, cells=sc.cells, cell_size=sc.cell_size)
+            grid = box_grid(tc.length, tc.width, tc.height, cells=sc.cells, cell_size=sc.cell_size, mirror_y=mirror)
         else:
-            grid = tank_grid(tank, cells=sc.cells, cell_size=sc.cell_size)
+            grid = tank_grid(tank, cells=sc.cells, cell_size=sc.cell_size, mirror_y=mirror)
         frozen = None
         if tank is not None and hasattr(tank, "liquid_at_rest"):
             reg = tank.liquid_at_rest(lc.fill)
@@ -85,7 +112,7 @@ class CFDModel(SloshModel):
     def initialize(self, state: TankState, t0: float = 0.0) -> Loads:
         """Liquid at rest with its free surface normal to g_eff, hydrostatic pressure."""
         s = self.solver
-        s.fill_plane(state.g_eff, self.fill * s.grid.open_volume)
+        s.fill_plane(state.g_eff, self.fill * s.open_volume)
         s.t = t0
         s.equilibrate(state)
         self._initialized = True

@@ -55,8 +55,10 @@ def predict(
     om: np.ndarray,
     al: np.ndarray,
     advect: bool,
+    ymir: bool = False,
 ) -> None:
-    """out = u* for component d (see module docstring)."""
+    """out = u* for component d (see module docstring); ``ymir``: the lower y boundary is a
+    symmetry plane."""
     vel = (u, v, w)
     q = vel[d]
     n0, n1, n2 = q.shape
@@ -71,9 +73,9 @@ def predict(
                     continue
                 rhs = body_term(d, vel, a, b, c, lo, h, g, om, al)
                 if nu > 0.0:
-                    rhs += nu * laplacian_term(d, q, a, b, c, h)
+                    rhs += nu * laplacian_term(d, q, a, b, c, h, ymir)
                 if advect:
-                    rhs -= advection_term(d, q, vel, a, b, c, h)
+                    rhs -= advection_term(d, q, vel, a, b, c, h, ymir)
                 out[a, b, c] = q[a, b, c] + dt * rhs
 
 

@@ -15,6 +15,11 @@ velocity, a symplectic-Euler coupling that keeps gravity waves neutrally stable)
 The sub-step is the largest that keeps the Courant number below ``cfl`` (sum over the
 directions), the explicit viscous number below 0.4 and dt below 0.5 sqrt(h/|g_eff|)
 (explicit free-surface gravity waves); an exchange step is split into equal sub-steps.
+
+On a ``mirror_y`` grid (the half y >= 0 of a mirror-symmetric problem) the lower y boundary
+is a symmetry plane: v = 0 and no flux across it, free slip, mirrored stencils; the tank
+motion is taken as its symmetric part (g_y = omega_x = omega_z = alpha_x = alpha_z = 0) and
+every integral (volume, momentum, loads, centroid) is that of the whole tank.
 """
 
 from __future__ import annotations
@@ -31,7 +36,7 @@ import numpy as np
 from ...errors import NumericalError
 from ..base import Loads, TankMotion, TankState
 from . import loads as _loads
-from . import vof
+from . import repair, vof
 from .extrapolation import extrapolate
 from .grid import Grid
 from .momentum import fluid_faces, max_speed, predict
@@ -53,6 +58,7 @@ class SolverSettings:
     theta_min: float = 1e-6
     hysteresis: float = 0.1  # liquid cells turn gas below f = 0.5 - hysteresis
     redistribute: bool = True  # move f > 1 / f < 0 to neighbours before clipping
+    restore_volume: bool = True  # put the clipped volume back on the interface cells
     mean_loads: bool = True  # also average the wall loads over the sub-steps (extra)
     threads: int = 0  # numba threads; 0: one below parallel_cells cells, else all
     parallel_cells: int = 30000
@@ -68,6 +74,11 @@ class CFDSolver:
         self.nu = self.mu / self.rho
         self.set = settings or SolverSettings()
         n = grid.n
+        self.mirror = bool(grid.mirror_y)
+        self.halves = 2.0 if self.mirror else 1.0
+        self.ay_mir = (
+            np.ascontiguousarray(grid.ay_mirror, float) if self.mirror else np.zeros((n[0], n[2]))
+        )
         self.fr = grid.fractions()
         self.vol = np.ascontiguousarray(grid.vol)
         self.h = np.asarray(grid.h, float)
@@ -113,21 +124,43 @@ class CFDSolver:
     # ------------------------------------------------------------------ set-up
 
     def liquid_volume(self) -> float:
-        """Liquid volume, m^3."""
-        return float((self.f * self.vol).sum()) * self.grid.cell_volume
+        """Liquid volume (of the whole tank), m^3."""
+        return self.halves * float((self.f * self.vol).sum()) * self.grid.cell_volume
 
     def centroid(self) -> np.ndarray:
         """Liquid centroid (cell-centre quadrature), tank frame, m."""
         with self._threaded():
             vof.reconstruct(self.f, self.vol, self.nrm, self.alpha)
         vof.moments(self.f, self.vol, self.nrm, self.lo, self.h, self.out4)
-        return self.out4[1:4] / self.out4[0]
+        c = self.out4[1:4] / self.out4[0]
+        if self.mirror:
+            c[1] = 0.0
+        return c
+
+    def kinematics(self, st: TankState) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(g_eff, omega, alpha) of a tank state as contiguous arrays; on a mirror grid their
+        mirror-symmetric part (a polar vector keeps x, z; the axial ones keep y)."""
+        g = np.array(st.g_eff, float)
+        om = np.array(st.omega, float)
+        al = np.array(st.alpha, float)
+        if self.mirror:
+            g[1] = 0.0
+            om[0] = om[2] = 0.0
+            al[0] = al[2] = 0.0
+        return g, om, al
+
+    @property
+    def open_volume(self) -> float:
+        """Open volume of the whole tank on this grid, m^3."""
+        return self.halves * self.grid.open_volume
 
     def fill_plane(self, g_eff: np.ndarray, volume: float) -> float:
-        """Liquid below the plane normal to g_eff holding ``volume`` (m^3); velocity 0.
+        """Liquid below the plane normal to g_eff holding ``volume`` (m^3, whole tank); velocity 0.
         Returns the level (g_hat . r on the surface). Box cells: exact fractions; the level
         by bisection to round-off."""
-        g = np.asarray(g_eff, float)
+        g = np.array(g_eff, float)
+        if self.mirror:
+            g[1] = 0.0
         gh = g / np.linalg.norm(g)
         corners = np.array(
             [
@@ -144,7 +177,7 @@ class CFDSolver:
         lo_l, hi_l = float((corners @ gh).min()), float((corners @ gh).max())
         vc = self.grid.cell_volume
         with self._threaded():
-            return self._fill_plane(gh, lo_l, hi_l, vc, volume)
+            return self._fill_plane(gh, lo_l, hi_l, vc, volume / self.halves)
 
     def _fill_plane(self, gh: np.ndarray, lo_l: float, hi_l: float, vc: float, volume: float) -> float:
         for _ in range(200):
@@ -195,12 +228,11 @@ class CFDSolver:
         vof.reconstruct(self.f, self.vol, self.nrm, self.alpha)
         for d in range(3):
             fluid_faces(d, self.cc, self.fr[d], self.mask[d])
-        g = np.ascontiguousarray(st.g_eff, float)
-        om = np.ascontiguousarray(st.omega, float)
-        al = np.ascontiguousarray(st.alpha, float)
+        g, om, al = self.kinematics(st)
         t1 = clock()
         for d in range(3):
-            predict(d, u, v, w, self.mask[d], self.star[d], self.lo, self.h, dt, self.nu, g, om, al, s.advect)
+            predict(d, u, v, w, self.mask[d], self.star[d], self.lo, self.h, dt, self.nu, g, om, al, s.advect,
+                    self.mirror)
         t2 = clock()
         self.poisson.assemble(self.cc, self.f, self.nrm, self.alpha, self.fr)
         divergence_rhs(self.cc, *self.star, *self.fr, self.area, self.rho / dt, self.b)
@@ -242,8 +274,11 @@ class CFDSolver:
             vof.sweep_fluxes(d, self.f, self.vol, self.nrm, self.alpha, self.vel[d], self.fr[d], dth, self.flux[d])
             vof.sweep_update(d, self.f, self.flux[d], self.vel[d], self.fr[d], self.vol, self.cc, dth)
         if self.set.redistribute:
-            vof.redistribute(self.f, self.vol, *self.fr, self.df, 1e-12, 3)
-        self.clipped += vof.clip_fraction(self.f, self.vol, self.part) * self.grid.cell_volume
+            repair.redistribute(self.f, self.vol, *self.fr, self.df, 1e-12, 3)
+        clipped = repair.clip_fraction(self.f, self.vol, self.part)
+        if self.set.restore_volume and clipped != 0.0:
+            clipped = repair.restore_volume(self.f, self.vol, clipped, self.part)
+        self.clipped += clipped * self.grid.cell_volume * self.halves
         self.stage_time["vof"] += time.perf_counter() - t0
 
     def step(self, dt: float, state: TankState) -> None:
@@ -349,7 +384,10 @@ class CFDSolver:
         """Liquid momentum in the tank frame, int rho u dV, kg m/s."""
         with self._threaded():
             _loads.momentum(*self.vel, self.f, self.vol, self.part3, self.out3)
-        return self.out3 * self.rho * self.grid.cell_volume
+        P = self.out3 * self.rho * self.grid.cell_volume
+        if self.mirror:
+            P = P * np.array([2.0, 0.0, 2.0])
+        return P
 
     def loads(self, state: TankState) -> Loads:
         """Wall-pressure + shear force and moment about O (eqs. 24-25), liquid centroid."""
@@ -367,9 +405,7 @@ class CFDSolver:
 
     def _wall(self, state: TankState) -> None:
         """Wall loads into out9 (pressure + shear force, moment, shear)."""
-        g = np.ascontiguousarray(state.g_eff, float)
-        om = np.ascontiguousarray(state.omega, float)
-        al = np.ascontiguousarray(state.alpha, float)
+        g, om, al = self.kinematics(state)
         _loads.wall_loads(
             self.f,
             self.cc,
@@ -386,7 +422,11 @@ class CFDSolver:
             al,
             self.part9,
             self.out9,
+            self.mirror,
+            self.ay_mir,
         )
+        if self.mirror:
+            _loads.mirror_loads(self.out9)
 
     def mean_loads(self) -> np.ndarray | None:
         """Wall force and moment averaged over the sub-steps of the last exchange step
@@ -401,9 +441,9 @@ class CFDSolver:
         m = self.rho * self.liquid_volume()
         c = self.centroid()
         P = self.momentum()
-        om, al = state.omega, state.alpha
+        g, om, al = self.kinematics(state)
         return (
-            m * (state.g_eff - np.cross(al, c) - np.cross(om, np.cross(om, c)))
+            m * (g - np.cross(al, c) - np.cross(om, np.cross(om, c)))
             - 2.0 * np.cross(om, P)
             - (P - p_start) / dt
         )
@@ -412,10 +452,11 @@ class CFDSolver:
         """Cell-centred fields for output (VTK etc.): ``fraction`` (liquid fraction of the
         open volume), ``open`` (FAVOR volume fraction), ``pressure`` (Pa, 0 in gas),
         ``velocity`` (3, nx, ny, nz) m/s tank frame (face averages), and the grid
-        ``origin`` (lo) and ``spacing`` (h), m."""
+        ``origin`` (lo) and ``spacing`` (h), m. A mirror grid's fields are unfolded onto the
+        whole tank."""
         u, v, w = self.vel
         vel = np.stack([0.5 * (u[1:] + u[:-1]), 0.5 * (v[:, 1:] + v[:, :-1]), 0.5 * (w[:, :, 1:] + w[:, :, :-1])])
-        return {
+        out = {
             "fraction": self.f.copy(),
             "open": self.vol.copy(),
             "pressure": np.where(self.cc > 0, self.p, 0.0),
@@ -423,6 +464,13 @@ class CFDSolver:
             "origin": self.lo.copy(),
             "spacing": self.h.copy(),
         }
+        if self.mirror:
+            for key in ("fraction", "open", "pressure"):
+                out[key] = np.concatenate([out[key][:, ::-1], out[key]], axis=1)
+            mir = out["velocity"][:, :, ::-1] * np.array([1.0, -1.0, 1.0])[:, None, None, None]
+            out["velocity"] = np.concatenate([mir, out["velocity"]], axis=2)
+            out["origin"][1] = -self.grid.n[1] * self.h[1]
+        return out
 
     def diagnostics(self) -> dict[str, float]:
         """Summary figures (see the model's diagnostics)."""
@@ -431,6 +479,8 @@ class CFDSolver:
         cells = self.grid.cells
         return {
             "cells": float(cells),
+            "resolution_cells": float(self.grid.resolution_cells),
+            "mirror_y": float(self.mirror),
             "liquid_cells": float(self.liquid_cells),
             "time_steps": float(self.steps),
             "liquid_volume_drift_rel": float(drift),

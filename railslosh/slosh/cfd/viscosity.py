@@ -6,7 +6,8 @@ each staggered component is advanced explicitly (stable for dt <= h^2 / (6 nu); 
 solver's sub-step respects that). No-slip walls: a wall lies half a spacing from the
 tangential velocity nodes next to it, so the ghost value is -q (zero at the wall).
 Towards the gas the neighbours are the extrapolated velocities (approximately
-stress-free).
+stress-free). With ``ymir`` the lower y boundary is a symmetry plane (free slip): the
+ghost of u and w there is +q (no shear across the plane).
 """
 
 from __future__ import annotations
@@ -16,8 +17,9 @@ from numba import njit
 
 
 @njit(cache=True)
-def laplacian_term(d: int, q: np.ndarray, i: int, j: int, k: int, h: np.ndarray) -> float:
-    """lap(q) at the interior q-point (i, j, k) of component d, no-slip side walls."""
+def laplacian_term(d: int, q: np.ndarray, i: int, j: int, k: int, h: np.ndarray, ymir: bool = False) -> float:
+    """lap(q) at the interior q-point (i, j, k) of component d, no-slip side walls (free
+    slip on the lower y boundary with ``ymir``)."""
     n = q.shape
     q0 = q[i, j, k]
     tot = 0.0
@@ -45,6 +47,8 @@ def laplacian_term(d: int, q: np.ndarray, i: int, j: int, k: int, h: np.ndarray)
                 qm = q[i, j - 1, k]
             else:
                 qm = q[i, j, k - 1]
+        elif e == 1 and ymir:
+            qm = q0 if d != 1 else 0.0
         else:
             qm = -q0 if e != d else 0.0
         tot += (qp - 2.0 * q0 + qm) / (h[e] * h[e])
