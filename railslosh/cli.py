@@ -1,4 +1,4 @@
-"""Command line: ``railslosh run | show-defaults | modes | sweep | report``.
+"""Command line: ``railslosh run [--restart DIR] | show-defaults | modes | sweep | report``.
 
 Bad input exits with status 2 and one line naming the setting, the value and what is
 allowed; no output directory is created before the scenario has been validated.
@@ -42,15 +42,19 @@ def _progress(sim_stop: float, quiet: bool):
 
         return Callback(lambda s: True, act, "progress"), prog
     start = time.perf_counter()
-    state = {"next": 0.0}
+    state: dict = {"next": 0.0, "t0": None}
 
     def log(sim):
+        if state["t0"] is None:  # a restarted run starts at its checkpoint's time
+            state["t0"] = sim.time
         if sim.time + 1e-12 >= state["next"]:
             wall = time.perf_counter() - start
-            eta = wall / sim.time * (sim_stop - sim.time) if sim.time > 0 else float("nan")
+            done = sim.time - state["t0"]
+            eta = wall / done * (sim_stop - sim.time) if done > 0 else float("nan")
             print(f"railslosh: t = {sim.time:8.2f} / {sim_stop:g} s  wall {wall:7.1f} s  ETA {eta:7.1f} s",
                   file=sys.stderr, flush=True)
-            state["next"] += sim_stop / 10.0
+            while state["next"] <= sim.time + 1e-12:
+                state["next"] += sim_stop / 10.0
 
     return Callback(lambda s: True, log, "progress"), None
 
@@ -103,20 +107,29 @@ def cmd_run(args) -> int:
     from .simulation import simulate
 
     sc = load_scenario(args.scenario, args.set)
-    out = Path(args.out) if args.out else Path("runs") / Path(args.scenario).stem
-    from .simulation import build
-
-    build(sc)  # validates geometry and model settings before anything is written
+    from .io.checkpoint import check_restart, checkpoint_every, load_checkpoint
     from .io.fields import field_writer_every
 
     field_writer_every(sc)
+    checkpoint_every(sc)
+    restart = None
+    if args.restart:  # the checkpointed model is the built one: check the scenario against it
+        restart = load_checkpoint(args.restart)
+        check_restart(sc, restart)
+        out = Path(args.out) if args.out else Path(args.restart)
+    else:
+        from .simulation import build
+
+        out = Path(args.out) if args.out else Path("runs") / Path(args.scenario).stem
+        build(sc)  # validates geometry and model settings before anything is written
     from .simulation import StopRequest
 
     if StopRequest.requested:
         raise KeyboardInterrupt
     cb, prog = _progress(sc.run.end_time, args.quiet)
     try:
-        res = simulate(sc, callbacks=[cb] if cb else None, fields_dir=out / "fields")
+        res = simulate(sc, callbacks=[cb] if cb else None, fields_dir=out / "fields", checkpoint_dir=out,
+                       restart=restart)
     finally:
         if prog is not None:
             prog.stop()
@@ -128,8 +141,9 @@ def cmd_run(args) -> int:
         print(f"railslosh: run stopped: {sim.error}", file=sys.stderr)
         return 1
     if sim is not None and sim.interrupted:
+        more = f"; continue with --restart {out}" if (out / "checkpoint.pkl").is_file() else ""
         print(f"railslosh: interrupted at t = {sim.time:.3f} s; partial results in {out}/ "
-              "(summary.json: complete = false)", file=sys.stderr)
+              f"(summary.json: complete = false){more}", file=sys.stderr)
         return 130
     return 0
 
@@ -171,6 +185,9 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a setting, e.g. liquid.fill=0.3")
     r.add_argument("--quiet", action="store_true", help="no progress or summary table")
+    r.add_argument("--restart", metavar="DIR",
+                   help="continue the run in DIR from its checkpoint.pkl (same scenario; run.end_time may "
+                        "be extended); results go to DIR unless --out is given")
     r.set_defaults(func=cmd_run)
     d = sub.add_parser("show-defaults", help="print the full default scenario as TOML")
     d.set_defaults(func=cmd_show_defaults)

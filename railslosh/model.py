@@ -1,13 +1,18 @@
 """The coupled model: wagon + slosh model, owning the state and advancing by ``dt``.
 
-It knows nothing of stop times, output or progress (``simulation.py`` owns those).
+It knows nothing of stop times, output or progress (``simulation.py`` owns those). It pickles
+whole (restart checkpoints, ``io/checkpoint.py``): the wagon integrator's functions, closures
+over the wagon, are left out and rebuilt around its saved data.
 """
 
 from __future__ import annotations
 
 import copy
+import functools
 import math
+import types
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy.optimize import brentq
@@ -20,6 +25,17 @@ from .wagon import layout as L
 from .wagon.model import Cargo, WagonModel
 
 N = L.N_DOF
+_FUNCTIONS = (types.FunctionType, types.MethodType, types.BuiltinFunctionType, types.BuiltinMethodType,
+              functools.partial)
+
+
+def _solver_state(solver) -> dict | None:
+    """A copy of a steppable solver's data (step size, error history, Jacobian, LU, dense
+    output, counters) without its functions, which ``CoupledModel._rebuild_solver`` remakes."""
+    if solver is None:
+        return None
+    data = {k: copy.deepcopy(v) for k, v in vars(solver).items() if not isinstance(v, _FUNCTIONS)}
+    return {"class": type(solver), "data": data}
 
 
 @dataclass
@@ -89,6 +105,17 @@ class CoupledModel:
         r = self.sc.run
         return make_solver(r.integrator, self.wagon.rhs, self.t, self.y, t_bound, self.wagon.jac_fast,
                            r.rtol, r.atol, first_step=self._h, step_kernel=self.wagon.ros23_step)
+
+    def _rebuild_solver(self, saved: dict | None):
+        """The solver of ``_solver_state``: a new one around this wagon, given the saved data."""
+        if saved is None:
+            return None
+        s = self._new_solver(self.t + 1.0)  # any bound past t; the saved one replaces it
+        if type(s) is not saved["class"]:
+            raise ValueError(f"saved wagon integrator is a {saved['class'].__name__}, run.integrator "
+                             f"gives a {type(s).__name__}")
+        vars(s).update(copy.deepcopy(saved["data"]))
+        return s
 
     def _watch_stop(self, solver) -> None:
         """Record the first time the speed falls below run.stop_speed (dense output root)."""
@@ -228,15 +255,33 @@ class CoupledModel:
         return Sample(t, y.copy(), ydot, loads, P, F.sum(axis=1), Tb)
 
     def checkpoint(self) -> dict:
+        """A copy of the state: ``restore`` (on this model or on one built from the same
+        scenario) continues exactly as this one would, as far as the slosh model's own
+        ``checkpoint`` is complete (restart files pickle the whole model instead)."""
         return {"t": self.t, "y": self.y.copy(), "ext": self.ext.copy(), "ext_prev": self.ext_prev.copy(),
                 "loads": copy.deepcopy(self.loads),
-                "slosh": self.slosh.checkpoint(), "stop": (self.stop_time, self.stop_x), "h": self._h}
+                "slosh": self.slosh.checkpoint(), "stop": (self.stop_time, self.stop_x), "h": self._h,
+                "wagon_ext": (self.wagon.ext.copy(), copy.deepcopy(self.wagon._ramp)),
+                "wagon_steps": self.wagon_steps, "solver": _solver_state(self._solver)}
 
     def restore(self, c: dict) -> None:
-        self.t, self.y, self.ext, self.loads = c["t"], c["y"].copy(), c["ext"].copy(), c["loads"]
+        """Back to a state from ``checkpoint``."""
+        self.t, self.y, self.ext, self.loads = c["t"], c["y"].copy(), c["ext"].copy(), copy.deepcopy(c["loads"])
         self.slosh.restore(c["slosh"])
         self.stop_time, self.stop_x = c["stop"]
         self._h = c["h"]
         self.ext_prev = c["ext_prev"].copy()
-        self.wagon.set_ext_ramp(self.t - 1.0, self.t, self.ext_prev, self.ext)
-        self._solver = None
+        ext, ramp = c["wagon_ext"]
+        self.wagon.ext, self.wagon._ramp = ext.copy(), copy.deepcopy(ramp)
+        self.wagon_steps = c["wagon_steps"]
+        self._solver = self._rebuild_solver(c["solver"])
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_solver"] = _solver_state(self._solver)
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        saved = state.pop("_solver")
+        self.__dict__.update(state)
+        self._solver = self._rebuild_solver(saved)

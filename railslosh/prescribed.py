@@ -8,6 +8,7 @@ and brake) are NaN.
 
 from __future__ import annotations
 
+import copy
 import csv
 import math
 from pathlib import Path
@@ -53,41 +54,102 @@ class BrakingMotion:
 
 
 class TableMotion:
-    """Tank-frame accelerations and angular rates from a CSV file, linearly interpolated."""
+    """Tank-frame accelerations and angular rates from a CSV file (``motion.file``).
 
-    def __init__(self, path: str) -> None:
+    Every column is interpolated linearly in time and held constant before the first and after
+    the last row. ``speed`` and ``position`` are the exact integrals of the interpolated ``ax``
+    from the start of the run (both 0 at t = 0): a table gives accelerations only, so they are
+    the change of speed and the distance relative to the initial speed, and a table run never
+    "stops" (``t_stop`` is infinite). ``data`` holds the rows (time and the nine columns of
+    ``_COLUMNS``); bad input is a ScenarioError naming ``motion.file``.
+    """
+
+    def __init__(self, path: str | None) -> None:
+        self.data = self.read(path)
+        self.t_stop = math.inf
+        t, a = self.data[:, 0], self.data[:, 1]
+        h = np.diff(t)
+        # exact integrals of the piecewise-linear ax at the rows, from the first row
+        v = np.concatenate([[0.0], np.cumsum(0.5 * h * (a[:-1] + a[1:]))])
+        x = np.concatenate([[0.0], np.cumsum(v[:-1] * h + h * h * (2.0 * a[:-1] + a[1:]) / 6.0)])
+        self._v, self._x = v, x
+        self._v0, self._x0 = self._integrals(0.0)
+
+    @staticmethod
+    def read(path: str | None) -> np.ndarray:
+        """The rows of a motion table (n >= 2, 10 columns), checked; ScenarioError otherwise."""
+        key, header = "motion.file", ", ".join(_COLUMNS)
+        if not path:
+            raise ScenarioError(key, path, f"motion.kind = 'table' needs a CSV file with the header: {header}")
         p = Path(path)
         if not p.is_file():
-            raise ScenarioError("motion.file", path, "no such file")
-        with p.open() as fh:
-            rows = list(csv.reader(fh))
-        header = [h.strip() for h in rows[0]]
-        if header != _COLUMNS:
-            raise ScenarioError("motion.file", path, f"header must be: {', '.join(_COLUMNS)}")
+            raise ScenarioError(key, str(path), "no such file")
+        rows: list[tuple[int, list[str]]] = []
         try:
-            data = np.array([[float(x) for x in r] for r in rows[1:] if r], float)
-        except ValueError as exc:
-            raise ScenarioError("motion.file", path, f"non-numeric entry ({exc})") from None
-        if data.ndim != 2 or len(data) < 2 or np.any(np.diff(data[:, 0]) <= 0):
-            raise ScenarioError("motion.file", path, "needs at least two rows with increasing time")
-        self.data = data
-        t, a = data[:, 0], data[:, 1]
-        self._v = np.concatenate([[0.0], np.cumsum(0.5 * (a[1:] + a[:-1]) * np.diff(t))])
-        self.t_stop = math.inf
+            with p.open(newline="", encoding="utf-8-sig") as fh:
+                reader = csv.reader(fh)
+                for r in reader:
+                    cells = [c.strip() for c in r]
+                    while cells and not cells[-1]:
+                        cells.pop()
+                    if cells:
+                        rows.append((reader.line_num, cells))
+        except (OSError, UnicodeDecodeError, csv.Error) as exc:
+            msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise ScenarioError(key, str(path), f"cannot read it as a CSV file ({msg})") from None
+        if not rows:
+            raise ScenarioError(key, str(path), f"empty file; the header must be: {header}")
+        if rows[0][1] != _COLUMNS:
+            raise ScenarioError(key, str(path), f"the header must be: {header} (line 1 is: {', '.join(rows[0][1])})")
+        n = len(_COLUMNS)
+        data = np.empty((len(rows) - 1, n))
+        for i, (line, cells) in enumerate(rows[1:]):
+            if len(cells) != n:
+                raise ScenarioError(key, str(path), f"line {line} has {len(cells)} entries, expected {n} ({header})")
+            try:
+                data[i] = [float(c) for c in cells]
+            except ValueError:
+                raise ScenarioError(key, str(path), f"line {line}: non-numeric entry in {', '.join(cells)}") from None
+            if not np.all(np.isfinite(data[i])):
+                raise ScenarioError(key, str(path), f"line {line}: non-finite entry (nan or inf)")
+        if len(data) < 2:
+            raise ScenarioError(key, str(path), "needs at least two rows of data below the header")
+        bad = np.flatnonzero(np.diff(data[:, 0]) <= 0)
+        if bad.size:
+            i = int(bad[0])
+            raise ScenarioError(key, str(path), f"time must increase from row to row: line {rows[i + 2][0]} has "
+                                f"time = {data[i + 1, 0]:.9g} after {data[i, 0]:.9g} on line {rows[i + 1][0]}")
+        return data
 
     def _interp(self, t: float, cols: slice) -> np.ndarray:
         d = self.data
         return np.array([np.interp(t, d[:, 0], d[:, c]) for c in range(cols.start, cols.stop)])
 
-    def kinematics(self, t: float):
+    def kinematics(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(a_O, omega, alpha) at time t, tank frame."""
         return self._interp(t, slice(1, 4)), self._interp(t, slice(4, 7)), self._interp(t, slice(7, 10))
 
+    def _integrals(self, t: float) -> tuple[float, float]:
+        """Integral and double integral of the interpolated ax from the first row to t."""
+        tn, a, v, x = self.data[:, 0], self.data[:, 1], self._v, self._x
+        if t <= tn[0]:
+            s = t - tn[0]
+            return a[0] * s, 0.5 * a[0] * s * s
+        k = min(int(np.searchsorted(tn, t, side="right")) - 1, len(tn) - 1)
+        s = t - tn[k]
+        if k == len(tn) - 1:  # after the last row: ax held
+            return v[k] + a[k] * s, x[k] + v[k] * s + 0.5 * a[k] * s * s
+        slope = (a[k + 1] - a[k]) / (tn[k + 1] - tn[k])
+        return (v[k] + a[k] * s + 0.5 * slope * s * s,
+                x[k] + v[k] * s + 0.5 * a[k] * s * s + slope * s**3 / 6.0)
+
     def speed(self, t: float) -> float:
-        return float(np.interp(t, self.data[:, 0], self._v))
+        """Change of the longitudinal speed since t = 0, m/s."""
+        return float(self._integrals(t)[0] - self._v0)
 
     def position(self, t: float) -> float:
-        ts = np.linspace(0.0, t, 201)
-        return float(np.trapezoid([self.speed(s) for s in ts], ts)) if t > 0 else 0.0
+        """Distance travelled since t = 0 beyond the initial speed's, m (integral of speed)."""
+        return float(self._integrals(t)[1] - self._x0 - self._v0 * t)
 
 
 class PrescribedModel:
@@ -131,8 +193,11 @@ class PrescribedModel:
         return Sample(t, y, ydot, self.loads, nan8, nan4, nan4)
 
     def checkpoint(self) -> dict:
-        return {"t": self.t, "loads": self.loads, "slosh": self.slosh.checkpoint()}
+        """A copy of the state (the motion is a fixed function of time; restart files pickle
+        the whole model)."""
+        return {"t": self.t, "loads": copy.deepcopy(self.loads), "slosh": self.slosh.checkpoint()}
 
     def restore(self, c: dict) -> None:
-        self.t, self.loads = c["t"], c["loads"]
+        """Back to a state from ``checkpoint``."""
+        self.t, self.loads = c["t"], copy.deepcopy(c["loads"])
         self.slosh.restore(c["slosh"])

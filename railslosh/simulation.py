@@ -10,6 +10,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -17,6 +18,9 @@ from . import __version__
 from .errors import NumericalError, ScenarioError
 from .model import CoupledModel, Sample
 from .wagon import layout as L
+
+if TYPE_CHECKING:
+    from .io.checkpoint import Checkpoint
 
 
 @dataclass(frozen=True)
@@ -56,7 +60,9 @@ class Simulation:
     """Runs ``model.advance(dt)`` to ``stop_time``, calling the callbacks on their schedules.
 
     Ctrl-C (KeyboardInterrupt) or a NumericalError ends the run early: ``interrupted`` /
-    ``error`` say so, and what was computed so far stays available.
+    ``error`` say so, and what was computed so far stays available. ``consistent`` is False
+    when the run ended inside a step or its callbacks (the state is then not a restart point).
+    A restarted run sets ``iteration`` and ``wall_time`` from its checkpoint.
     """
 
     model: CoupledModel
@@ -68,6 +74,8 @@ class Simulation:
     interrupted: bool = False
     error: Exception | None = None
     wall_time: float = 0.0
+    consistent: bool = True
+    _t0: float | None = field(default=None, repr=False)
 
     @property
     def time(self) -> float:
@@ -77,20 +85,29 @@ class Simulation:
     def n_steps(self) -> int:
         return int(round(self.stop_time / self.dt))
 
+    @property
+    def elapsed(self) -> float:
+        """Wall time of the run so far, s (earlier sessions of a restarted run included)."""
+        return self.wall_time + (time.perf_counter() - self._t0 if self._t0 is not None else 0.0)
+
     def _fire(self) -> None:
         for cb in self.callbacks:
             if cb.schedule(self):
                 cb.action(self)
 
     def run(self) -> Simulation:
-        t0 = time.perf_counter()
+        t0 = self._t0 = time.perf_counter()
         try:
             if self.iteration == 0:
+                self.consistent = False
                 self._fire()
+                self.consistent = True
             while self.iteration < self.n_steps:
+                self.consistent = False
                 self.model.advance(self.dt)
                 self.iteration += 1
                 self._fire()
+                self.consistent = True
                 if StopRequest.requested or (self.wall_time_limit and time.perf_counter() - t0 > self.wall_time_limit):
                     self.interrupted = True
                     break
@@ -99,6 +116,7 @@ class Simulation:
         except NumericalError as exc:
             self.error = exc
         self.wall_time += time.perf_counter() - t0
+        self._t0 = None
         return self
 
     @property
@@ -109,8 +127,8 @@ class Simulation:
 class Recorder:
     """Collects ``Sample``s; the output writer's action."""
 
-    def __init__(self) -> None:
-        self.samples: list[Sample] = []
+    def __init__(self, samples: list[Sample] | None = None) -> None:
+        self.samples: list[Sample] = samples if samples is not None else []
 
     def __call__(self, sim: Simulation) -> None:
         self.samples.append(sim.model.sample())
@@ -213,24 +231,47 @@ def build(scenario):
 
 
 def simulate(scenario, callbacks: list[Callback] | None = None, wall_time_limit: float | None = None,
-             fields_dir: Path | None = None) -> Result:
+             fields_dir: Path | None = None, checkpoint_dir: Path | None = None,
+             restart: Checkpoint | None = None) -> Result:
     """Run a scenario in memory and return its Result (``.summary``, ``.timeseries``).
 
     ``fields_dir``: where the CFD fields go at ``output.fields_interval`` (VTK, ``io/fields.py``).
+    ``checkpoint_dir``: where ``checkpoint.pkl`` goes every ``output.checkpoint_interval`` and
+    when the run ends or is stopped between two exchange steps (``io/checkpoint.py``).
+    ``restart``: a ``Checkpoint`` (``io.checkpoint.load_checkpoint``) to continue from; the
+    scenario must be the checkpointed one but for ``run.end_time`` (ScenarioError otherwise).
     """
+    from .io.checkpoint import CheckpointWriter, check_restart, checkpoint_every
     from .io.fields import FieldWriter, field_writer_every
     from .io.timeseries import to_dataset
 
     every = field_writer_every(scenario)
-    _, _, model = build(scenario)
-    rec = Recorder()
+    ck_every = checkpoint_every(scenario) if checkpoint_dir is not None else None
+    if restart is None:
+        _, _, model = build(scenario)
+        rec = Recorder()
+    else:
+        check_restart(scenario, restart)
+        model, rec = restart.model, Recorder(list(restart.samples))
     cbs = [Callback(IterationInterval(output_every(scenario)), rec, "output")]
+    fields = None
     if every is not None and fields_dir is not None:
-        cbs.append(Callback(IterationInterval(every), FieldWriter(fields_dir), "fields"))
+        fields = FieldWriter(fields_dir)
+        if restart is not None and restart.fields is not None:
+            fields.restore(restart.fields)
+        cbs.append(Callback(IterationInterval(every), fields, "fields"))
     cbs += callbacks or []
+    writer = None
+    if ck_every is not None:  # last: the checkpoint holds what the writers above did this step
+        writer = CheckpointWriter(checkpoint_dir, scenario, rec, fields, fresh=restart is None)
+        cbs.append(Callback(IterationInterval(ck_every), writer, "checkpoint"))
     sim = Simulation(model, scenario.run.end_time, scenario.run.exchange_step, cbs,
                      wall_time_limit=wall_time_limit)
+    if restart is not None:
+        sim.iteration, sim.wall_time = restart.iteration, restart.wall_time
     sim.run()
+    if writer is not None and sim.error is None and sim.consistent:
+        writer.final(sim)
     if not rec.samples or rec.samples[-1].t < model.t:
         rec(sim)
     summary = summarize(scenario, model, rec.samples, sim)

@@ -147,3 +147,27 @@ def test_cfl_runaway_raises() -> None:
     st = TankState.at_rest(G)
     with pytest.raises(NumericalError, match="CFL runaway.*r = "):
         m.advance(TankMotion(0.0, 0.01, st, st))
+
+
+def test_checkpoint_restore_is_exact() -> None:
+    """Advancing from a restored checkpoint repeats the same exchange steps bit for bit (a
+    small CFL, so that the sub-step count depends on the restored fluid-face masks)."""
+    from railslosh.slosh.cfd import SolverSettings
+
+    m = CFDModel(box_grid(2.0, 0.5, 1.0, n=(12, 2, 6)), 0.5, 1000.0, 1e-3, G, settings=SolverSettings(cfl=0.05))
+
+    def st(t: float) -> TankState:
+        return TankState(np.array([2.0, 0.0, G]), np.zeros(3), np.zeros(3))
+
+    def steps(t0: int, n: int) -> list[np.ndarray]:
+        dt = 0.01
+        return [m.advance(TankMotion(dt * i, dt, st(dt * i), st(dt * i + dt))).force for i in range(t0, t0 + n)]
+
+    steps(0, 10)
+    saved = m.checkpoint()
+    first = steps(10, 10)
+    n_sub = m.solver.steps
+    m.restore(saved)
+    again = steps(10, 10)
+    assert m.solver.steps == n_sub
+    assert all(np.array_equal(a, b) for a, b in zip(first, again, strict=True))

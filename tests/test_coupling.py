@@ -160,7 +160,24 @@ def test_cfd_coupled_roll_perturbation_decays(monkeypatch):
     5 Hz roll mode instead: the same run then grows."""
     from railslosh.tank.cylinder import CylinderTank
 
-    sc = _sc(slosh={"model": "cfd", "cells": 6000}, run={"end_time": 3.0, "initial_speed": 0.0})
+    # a rolled car body breaks the mirror symmetry: the whole tank
+    sc = _sc(slosh={"model": "cfd", "cells": 6000, "symmetry": "none"}, run={"end_time": 3.0, "initial_speed": 0.0})
     assert _roll_after(sc, 1e-4, 3.0) < 1e-5
     monkeypatch.setattr(CylinderTank, "axisymmetric_x", False)
     assert _roll_after(sc, 1e-4, 3.0) > 1e-4
+
+
+@pytest.mark.parametrize("fill", [0.1, 0.5, 0.95])
+def test_cfd_straight_braking_has_no_roll_and_no_lateral_force(fill):
+    """Coupled CFD straight braking (symmetry "auto": the mirror half): the liquid's lateral
+    force, roll and yaw moments are exactly zero and the car body does not roll (paper
+    section 5.1)."""
+    res = railslosh.simulate(_sc(slosh={"model": "cfd", "cells": 3000}, liquid={"fill": fill},
+                                 run={"end_time": 2.0}))
+    s, ds = res.summary, res.timeseries
+    assert s["complete"], s.get("error")
+    assert s["mirror_y"] == 1.0
+    assert float(abs(ds["F_fx"]).max()) > 0.3 * s["liquid_mass_kg"] * s["max_deceleration_m_s2"]
+    assert float(abs(ds["F_fy"]).max()) == 0.0
+    assert float(abs(ds["M_fx"]).max()) == 0.0 and float(abs(ds["M_fz"]).max()) == 0.0
+    assert s["max_abs_carbody_roll_rad"] < 1e-9

@@ -503,6 +503,9 @@ class CFDSolver:
             "order": self._order,
             "clipped": self.clipped,
             "volume0": self.volume0,
+            "mask": tuple(q.copy() for q in self.mask),  # fluid faces: speeds() / stable_dt() read them
+            "pressure_iterations": self.pressure_iterations,
+            "liquid_cells": self.liquid_cells,
         }
 
     def restore(self, saved: dict) -> None:
@@ -517,3 +520,7 @@ class CFDSolver:
         self._order = saved["order"]
         self.clipped = saved["clipped"]
         self.volume0 = saved["volume0"]
+        for q, s in zip(self.mask, saved["mask"], strict=True):
+            q[:] = s
+        self.pressure_iterations = saved["pressure_iterations"]
+        self.liquid_cells = saved["liquid_cells"]

@@ -1,0 +1,220 @@
+"""Checkpoint / restart: ``railslosh run SCENARIO --restart DIR`` continues a stopped run from
+its checkpoint.pkl, and its results are bitwise those of the run that was never stopped."""
+
+import json
+import pickle
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from railslosh.cli import main
+from railslosh.io.checkpoint import FILENAME, load_checkpoint
+from railslosh.io.results import write_run
+from railslosh.scenario import scenario_from_dict, to_toml
+from railslosh.simulation import Callback, StopRequest, build, simulate
+
+TIMING = {"wall_time_s", "us_per_cell_step"}  # wall-clock figures: the only ones that may differ
+
+
+@pytest.fixture(autouse=True)
+def _no_stop_request(monkeypatch):
+    monkeypatch.setattr(StopRequest, "requested", False)
+
+
+def _scenario_file(tmp_path, data: dict) -> str:
+    path = tmp_path / "sc.toml"
+    path.write_text(to_toml(scenario_from_dict(data)))
+    return str(path)
+
+
+def _run(toml: str, out, *extra: str) -> int:
+    return main(["run", toml, "--out", str(out), "--quiet", *extra])
+
+
+def _stopped(data: dict, out, at: int, hard: bool = False):
+    """The scenario run into ``out`` and stopped after exchange step ``at``: by a StopRequest
+    (as SIGINT / SIGTERM do), or ``hard``: by a KeyboardInterrupt inside the step's callbacks."""
+
+    def stop(sim):
+        if sim.iteration == at:
+            if hard:
+                raise KeyboardInterrupt
+            StopRequest.request()
+
+    res = simulate(scenario_from_dict(data), callbacks=[Callback(lambda s: True, stop)], checkpoint_dir=out,
+                   fields_dir=out / "fields")
+    StopRequest.requested = False
+    write_run(res, out, figures=False)
+    assert res.summary["complete"] is False and res.summary["interrupted"] is True
+    return res
+
+
+def _assert_same(a, b) -> None:
+    """Time series bitwise equal, summary figures equal (but for wall-clock timings)."""
+    sa, sb = (json.loads((d / "summary.json").read_text()) for d in (a, b))
+    assert sa["complete"] is True and sb["complete"] is True
+    assert {k: v for k, v in sa.items() if k not in TIMING} == {k: v for k, v in sb.items() if k not in TIMING}
+    with xr.open_dataset(a / "timeseries.nc", engine="h5netcdf") as da, \
+            xr.open_dataset(b / "timeseries.nc", engine="h5netcdf") as db:
+        assert np.array_equal(da["time"].values, db["time"].values)
+        assert set(da.data_vars) == set(db.data_vars)
+        for v in da.data_vars:
+            assert np.array_equal(da[v].values, db[v].values, equal_nan=True), v
+    assert (a / "timeseries.csv").read_text() == (b / "timeseries.csv").read_text()
+
+
+MECH = {"slosh": {"model": "mechanical"}, "run": {"end_time": 2.0},
+        "output": {"checkpoint_interval": 0.5, "figures": False}}
+
+
+def test_restart_after_stop_is_bitwise(tmp_path):
+    """Stopped between checkpoints (a final checkpoint is written on the stop), then continued."""
+    toml = _scenario_file(tmp_path, MECH)
+    assert _run(toml, tmp_path / "whole") == 0
+    part = tmp_path / "part"
+    _stopped(MECH, part, at=77)
+    assert json.loads((part / "summary.json").read_text())["complete"] is False
+    ck = load_checkpoint(part)
+    assert ck.iteration == 77 and ck.version and ck.scenario["slosh"]["model"] == "mechanical"
+    assert _run(toml, part, "--restart", str(part)) == 0
+    _assert_same(tmp_path / "whole", part)
+
+
+def test_restart_after_hard_interrupt_uses_last_periodic_checkpoint(tmp_path):
+    """Ctrl-C inside a step leaves no final checkpoint: the restart goes back to the last
+    periodic one (t = 0.5 s) and still ends bitwise equal (rigid cargo: the wagon integrator
+    runs on across exchange steps, its step size and state carried in the checkpoint)."""
+    data = {**MECH, "slosh": {"model": "rigid"}}
+    toml = _scenario_file(tmp_path, data)
+    assert _run(toml, tmp_path / "whole") == 0
+    part = tmp_path / "part"
+    _stopped(data, part, at=77, hard=True)
+    assert load_checkpoint(part).iteration == 50
+    assert main(["run", toml, "--restart", str(part), "--quiet"]) == 0  # results into DIR itself
+    _assert_same(tmp_path / "whole", part)
+
+
+def test_restart_cfd_prescribed_with_fields(tmp_path):
+    """The CFD solver (every array and counter) and the VTK series continue; --out elsewhere
+    gets the whole run, with the earlier field files copied beside the new ones."""
+    pytest.importorskip("pyevtk")
+    data = {"run": {"mode": "prescribed", "end_time": 0.3},
+            "slosh": {"model": "cfd", "cells": 2000},
+            "output": {"checkpoint_interval": 0.1, "fields_interval": 0.1, "figures": False}}
+    toml = _scenario_file(tmp_path, data)
+    assert _run(toml, tmp_path / "whole") == 0
+    part = tmp_path / "part"
+    _stopped(data, part, at=13)
+    assert load_checkpoint(part).iteration == 13
+    again = tmp_path / "again"
+    assert _run(toml, again, "--restart", str(part)) == 0
+    _assert_same(tmp_path / "whole", again)
+    pvd = (again / "fields" / "liquid.pvd").read_text()
+    assert pvd.count("<DataSet") == 4 and pvd == (tmp_path / "whole" / "fields" / "liquid.pvd").read_text()
+    assert len(list((again / "fields").glob("liquid_*.vti"))) == 4
+
+
+def test_end_time_extended(tmp_path):
+    """A complete run continued to a later run.end_time equals the longer run (figures too)."""
+    data = {**MECH, "run": {"end_time": 1.0}, "output": {"checkpoint_interval": 0.3}}
+    toml = _scenario_file(tmp_path, data)
+    first = tmp_path / "first"
+    assert _run(toml, first) == 0
+    assert load_checkpoint(first).iteration == 100  # the final checkpoint, at the end
+    assert _run(toml, tmp_path / "long", "--set", "run.end_time=2.0") == 0
+    assert _run(toml, first, "--restart", str(first), "--set", "run.end_time=2.0") == 0
+    _assert_same(tmp_path / "long", first)
+    assert json.loads((first / "summary.json").read_text())["end_time_s"] == pytest.approx(2.0)
+    assert (first / "figures" / "velocity.png").is_file()
+
+
+def test_model_checkpoint_restore_exact():
+    """CoupledModel.checkpoint() / restore() into a freshly built model continues exactly."""
+    sc = scenario_from_dict({"slosh": {"model": "mechanical"}})
+    _, _, a = build(sc)
+    _, _, b = build(sc)
+    for _ in range(30):
+        a.advance(0.01)
+    b.restore(a.checkpoint())
+    for _ in range(30):
+        a.advance(0.01)
+        b.advance(0.01)
+    assert np.array_equal(a.y, b.y) and np.array_equal(a.sample().ydot, b.sample().ydot)
+    assert a.wagon_steps == b.wagon_steps
+
+
+@pytest.fixture
+def stopped_run(tmp_path):
+    toml = _scenario_file(tmp_path, MECH)
+    part = tmp_path / "part"
+    _stopped(MECH, part, at=77)
+    return toml, part
+
+
+def _one_line_error(capsys, rc: int, *words: str) -> None:
+    err = capsys.readouterr().err.strip()
+    assert rc == 2, err
+    assert len(err.splitlines()) == 1, err
+    for w in words:
+        assert w in err, err
+
+
+def test_restart_bad_input(stopped_run, tmp_path, capsys):
+    toml, part = stopped_run
+    before = (part / FILENAME).read_bytes()
+    _one_line_error(capsys, main(["run", toml, "--restart", str(tmp_path / "nope")]), "--restart", "no such")
+    _one_line_error(capsys, main(["run", toml, "--restart", str(tmp_path)]), "--restart", FILENAME)
+    _one_line_error(capsys, main(["run", toml, "--restart", str(part), "--set", "liquid.fill=0.4"]),
+                    "liquid.fill", "0.5", "run.end_time")
+    _one_line_error(capsys, main(["run", toml, "--restart", str(part), "--set", "coupling.scheme=naive"]),
+                    "coupling.scheme")
+    _one_line_error(capsys, main(["run", toml, "--restart", str(part), "--set", "run.end_time=0.5"]),
+                    "run.end_time", "0.77")
+    assert (part / FILENAME).read_bytes() == before  # nothing touched
+    (part / FILENAME).write_bytes(before[: len(before) // 2])
+    _one_line_error(capsys, main(["run", toml, "--restart", str(part)]), "--restart", "damaged")
+    (part / FILENAME).write_bytes(b"not a pickle at all\n")
+    _one_line_error(capsys, main(["run", toml, "--restart", str(part)]), "--restart", "damaged")
+    with (part / FILENAME).open("wb") as fh:  # another version's checkpoint
+        header, payload = pickle.loads(before), None
+        header["version"] = "0.0.1"
+        pickle.dump(header, fh)
+        pickle.dump(payload, fh)
+    _one_line_error(capsys, main(["run", toml, "--restart", str(part)]), "--restart", "0.0.1", "version")
+
+
+def test_checkpoint_interval_validated(tmp_path, capsys):
+    out = tmp_path / "never"
+    rc = main(["run", "examples/paper.toml", "--out", str(out), "--set", "output.checkpoint_interval=0.015"])
+    _one_line_error(capsys, rc, "output.checkpoint_interval", "0.015", "run.exchange_step")
+    assert not out.exists()
+    sc = scenario_from_dict({"run": {"exchange_step": 0.03}})  # the default 10 s: rounded, no error
+    from railslosh.io.checkpoint import checkpoint_every
+
+    assert checkpoint_every(sc) == 333
+
+
+def test_sigint_then_restart(tmp_path):
+    """A real SIGINT to `railslosh run` writes a final checkpoint; --restart with a later
+    run.end_time matches the run of that length never interrupted."""
+    data = {"slosh": {"model": "rigid"}, "run": {"end_time": 36000.0}, "output": {"figures": False}}
+    toml = _scenario_file(tmp_path, data)
+    part = tmp_path / "part"
+    p = subprocess.Popen([sys.executable, "-m", "railslosh.cli", "run", toml, "--out", str(part)],
+                         stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True)
+    assert "t =" in p.stderr.readline()  # the time loop has started
+    time.sleep(0.5)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 130, err
+    assert "--restart" in err
+    t_stop = load_checkpoint(part).time
+    end = f"run.end_time={round(t_stop) + 1.0}"
+    assert _run(toml, tmp_path / "whole", "--set", end) == 0
+    assert _run(toml, part, "--restart", str(part), "--set", end) == 0
+    _assert_same(tmp_path / "whole", part)
