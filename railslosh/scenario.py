@@ -242,6 +242,27 @@ def apply_overrides(data: dict, overrides: list[str] | None) -> dict:
     return data
 
 
+def flatten(d: dict, prefix: str = "") -> dict[str, Any]:
+    """Nested tables -> dotted keys (``{"liquid": {"fill": x}}`` -> ``{"liquid.fill": x}``)."""
+    out: dict[str, Any] = {}
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict):
+            out.update(flatten(v, key + "."))
+        else:
+            out[key] = v
+    return out
+
+
+def whole_steps(setting: str, interval: float, dt: float) -> int:
+    """``interval`` (s) as a whole number (>= 1) of exchange steps ``dt``, else a ScenarioError
+    naming ``setting``."""
+    n = interval / dt
+    if abs(n - round(n)) > 1e-9 * max(n, 1.0) or round(n) < 1:
+        raise ScenarioError(setting, interval, f"must be a whole multiple of run.exchange_step = {dt}")
+    return int(round(n))
+
+
 def scenario_from_dict(data: dict) -> Scenario:
     """Validate a nested dict into a Scenario, raising ScenarioError with a one-line message."""
     try:

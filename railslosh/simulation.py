@@ -17,6 +17,7 @@ import numpy as np
 from . import __version__
 from .errors import NumericalError, ScenarioError
 from .model import CoupledModel, Sample
+from .scenario import whole_steps
 from .wagon import layout as L
 
 if TYPE_CHECKING:
@@ -138,11 +139,7 @@ def output_every(scenario) -> int:
     """Output interval in exchange steps (the output interval must be a multiple)."""
     dt = scenario.run.exchange_step
     interval = scenario.output.interval or dt
-    n = interval / dt
-    if abs(n - round(n)) > 1e-9 * max(n, 1.0) or round(n) < 1:
-        raise ScenarioError("output.interval", interval,
-                            f"must be a whole multiple of run.exchange_step = {dt}")
-    return int(round(n))
+    return whole_steps("output.interval", interval, dt)
 
 
 @dataclass

@@ -37,7 +37,7 @@ from pathlib import Path
 from typing import Any
 
 from .errors import ScenarioError
-from .scenario import Scenario, apply_overrides, load_scenario, read_toml, scenario_from_dict
+from .scenario import Scenario, apply_overrides, flatten, load_scenario, read_toml, scenario_from_dict
 
 STUDY_KEYS = ("base", "name", "description", "scenario", "sweep", "case")
 _NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._+-]*$")
@@ -86,18 +86,6 @@ class Study:
         for c in self.cases:
             keys += [k for k in c.overrides if k not in keys]
         return keys
-
-
-def _flatten(d: dict, prefix: str = "") -> dict[str, Any]:
-    """Nested tables -> dotted keys (``{"liquid": {"fill": x}}`` -> ``{"liquid.fill": x}``)."""
-    out: dict[str, Any] = {}
-    for k, v in d.items():
-        key = f"{prefix}{k}"
-        if isinstance(v, dict):
-            out.update(_flatten(v, key + "."))
-        else:
-            out[key] = v
-    return out
 
 
 def _deep_merge(a: dict, b: dict) -> dict:
@@ -181,7 +169,7 @@ def study_from_dict(raw: dict, path: Path, overrides: list[str] | None = None) -
     sweep = raw.get("sweep", {})
     if not isinstance(sweep, dict):
         raise ScenarioError("sweep", sweep, 'expected a table of lists, e.g. "liquid.fill" = [0.3, 0.5]')
-    grid = _flatten(sweep)
+    grid = flatten(sweep)
     for k, v in grid.items():
         if not isinstance(v, list) or not v:
             raise ScenarioError(f"sweep.{k}", v, "expected a non-empty list of values")
@@ -194,7 +182,7 @@ def study_from_dict(raw: dict, path: Path, overrides: list[str] | None = None) -
         if not isinstance(name, str) or not _NAME_RE.match(name):
             raise ScenarioError(f"case[{i}].name", name,
                                 "required: letters, digits and . _ + - (it names a directory)")
-        specs.append((name, "case", _flatten({k: v for k, v in c.items() if k != "name"})))
+        specs.append((name, "case", flatten({k: v for k, v in c.items() if k != "name"})))
     if not specs:
         specs.append(("base", "case", {}))
     seen: set[str] = set()

@@ -2,22 +2,11 @@
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 
 
-def _script():  # noqa: ANN202
-    path = Path(__file__).resolve().parents[1] / "validation" / "cfd_dambreak.py"
-    spec = importlib.util.spec_from_file_location("cfd_dambreak", path)
-    mod = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
-    spec.loader.exec_module(mod)  # type: ignore[union-attr]
-    return mod
-
-
-def test_dam_break_front() -> None:
-    mod = _script()
+def test_dam_break_front(validation) -> None:  # noqa: ANN001
+    mod = validation("cfd_dambreak")
     T, Z, s = mod.run(a=0.25, cells_per_a=10, t_max=3.0)
     zm = np.interp([0.832, 1.997, 3.0], np.r_[0.0, mod.MM_T], np.r_[1.0, mod.MM_Z])
     zc = np.interp([0.832, 1.997, 3.0], T, Z)

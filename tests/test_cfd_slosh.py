@@ -79,15 +79,9 @@ def test_constant_deceleration_limit() -> None:
     assert abs(loads.centroid[0] / (1.0 * (a / G) / (12 * 0.3)) - 1) < 0.05
 
 
-def test_step_response_matches_linear_modal_sum() -> None:
+def test_step_response_matches_linear_modal_sum(validation) -> None:  # noqa: ANN001
     """validation-data.md section 1: F(t) = a0 [m - sum m_n cos(omega_n t)]."""
-    import importlib.util
-    from pathlib import Path
-
-    path = Path(__file__).resolve().parents[1] / "validation" / "cfd_step_response.py"
-    spec = importlib.util.spec_from_file_location("cfd_step_response", path)
-    mod = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
-    spec.loader.exec_module(mod)  # type: ignore[union-attr]
+    mod = validation("cfd_step_response")
     t, f, fl, m = mod.run(16, 0.02, periods=2.0)
     err = (f - fl) / (float(m) * 0.02)
     assert np.sqrt(np.mean(err**2)) < 0.03
@@ -117,16 +111,10 @@ def test_rotating_frame_terms_balance_momentum() -> None:
     assert worst < 0.01 * scale
 
 
-def test_cylinder_transverse_mode() -> None:
+def test_cylinder_transverse_mode(validation) -> None:  # noqa: ANN001
     """Cut cells in motion: first antisymmetric transverse mode of the half-full cylinder,
     lambda = omega^2 R / g = 1.3557 (validation-data.md section 2)."""
-    import importlib.util
-    from pathlib import Path
-
-    path = Path(__file__).resolve().parents[1] / "validation" / "cfd_cylinder_modes.py"
-    spec = importlib.util.spec_from_file_location("cfd_cylinder_modes", path)
-    mod = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
-    spec.loader.exec_module(mod)  # type: ignore[union-attr]
+    mod = validation("cfd_cylinder_modes")
     lam, ref, _ = mod.run(0.5, 24, periods=3.0)
     assert abs(lam / ref - 1) < 0.02
 

@@ -25,6 +25,7 @@ import numpy as np
 
 from .. import __version__
 from ..errors import ScenarioError
+from ..scenario import flatten, whole_steps
 
 FILENAME = "checkpoint.pkl"
 FORMAT = "railslosh-checkpoint/1"
@@ -39,10 +40,7 @@ def checkpoint_every(scenario) -> int:
     default = type(scenario.output).model_fields["checkpoint_interval"].default
     if ci == default:
         return max(1, int(round(n)))
-    if abs(n - round(n)) > 1e-9 * max(n, 1.0) or round(n) < 1:
-        raise ScenarioError("output.checkpoint_interval", ci,
-                            f"must be a whole multiple of run.exchange_step = {dt}")
-    return int(round(n))
+    return whole_steps("output.checkpoint_interval", ci, dt)
 
 
 @dataclass
@@ -139,21 +137,10 @@ def load_checkpoint(folder: str | Path) -> Checkpoint:
                       payload["model"], _unpack(payload["samples"]), payload["wall_time"], payload["fields"])
 
 
-def _flat(d: dict, prefix: str = "") -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for k, v in d.items():
-        key = f"{prefix}{k}"
-        if isinstance(v, dict):
-            out.update(_flat(v, key + "."))
-        else:
-            out[key] = v
-    return out
-
-
 def check_restart(scenario, ck: Checkpoint) -> None:
     """The scenario of a restart must be the checkpointed one, but for a later (or equal)
     run.end_time; the first difference is a ScenarioError naming the setting."""
-    new, old = _flat(scenario.model_dump()), _flat(ck.scenario)
+    new, old = flatten(scenario.model_dump()), flatten(ck.scenario)
     for key in list(old) + [k for k in new if k not in old]:
         if key == "run.end_time":
             continue

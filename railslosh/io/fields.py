@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ScenarioError
+from ..scenario import whole_steps
 
 
 def field_writer_every(scenario) -> int | None:
@@ -21,10 +22,7 @@ def field_writer_every(scenario) -> int | None:
     fi = scenario.output.fields_interval
     if fi is None:
         return None
-    n = fi / scenario.run.exchange_step
-    if abs(n - round(n)) > 1e-9 * max(n, 1.0) or round(n) < 1:
-        raise ScenarioError("output.fields_interval", fi,
-                            f"must be a whole multiple of run.exchange_step = {scenario.run.exchange_step}")
+    n = whole_steps("output.fields_interval", fi, scenario.run.exchange_step)
     if scenario.slosh.model != "cfd":
         raise ScenarioError("output.fields_interval", fi, "field output needs slosh.model = 'cfd'")
     try:
@@ -32,7 +30,7 @@ def field_writer_every(scenario) -> int | None:
     except ModuleNotFoundError:
         raise ScenarioError("output.fields_interval", fi,
                             "needs pyevtk: pip install 'railslosh[vtk]'") from None
-    return int(round(n))
+    return n
 
 
 class FieldWriter:
