@@ -171,3 +171,21 @@ def test_checkpoint_restore_is_exact() -> None:
     again = steps(10, 10)
     assert m.solver.steps == n_sub
     assert all(np.array_equal(a, b) for a, b in zip(first, again, strict=True))
+
+
+def test_threads_never_exceed_the_callers_setting() -> None:
+    """A sweep worker lowers numba's thread count to its share of the cores; the solver must
+    not raise it again (two workers x two threads on two cores ran 5x slower)."""
+    import numba
+
+    from railslosh.slosh.cfd import CFDSolver
+
+    s = CFDSolver(box_grid(1.0, 1.0, 1.0, n=(40, 30, 30)), 1000.0, 1e-3)
+    before = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        assert s.threads() == 1
+        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+        assert s.threads() == numba.config.NUMBA_NUM_THREADS
+    finally:
+        numba.set_num_threads(before)

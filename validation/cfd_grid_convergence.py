@@ -9,6 +9,11 @@ RMS over the run), the observed order of convergence from the three, and the sto
 distance and peak slosh force per mesh.
 
     python validation/cfd_grid_convergence.py [--end 40] [--cells 81900 132352 211276]
+        [--reuse 132352=runs/paper_study/cases/fill-0.5_viscosity-0.001]
+
+``--reuse CELLS=DIR`` takes that mesh's run from a finished run directory (summary.json and
+timeseries.nc of the same scenario, e.g. the paper study's 50 % water case) instead of
+running it again.
 """
 
 from __future__ import annotations
@@ -24,6 +29,17 @@ import railslosh
 from railslosh.scenario import load_scenario
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "paper.toml"
+
+
+def reuse(folder: Path) -> tuple[dict, np.ndarray, np.ndarray, float]:
+    """A finished run's summary, time and cg_x (and its wall time)."""
+    import json
+
+    import xarray as xr
+
+    s = json.loads((folder / "summary.json").read_text())
+    with xr.open_dataset(folder / "timeseries.nc") as ds:
+        return s, np.asarray(ds["time"]), np.asarray(ds["cg_x"]), float(s["wall_time_s"])
 
 
 def run(cells: int, end: float) -> tuple[dict, np.ndarray, np.ndarray, float]:
@@ -43,13 +59,17 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--end", type=float, default=40.0, help="simulated time, s")
     ap.add_argument("--cells", type=int, nargs=3, default=[81900, 132352, 211276])
+    ap.add_argument("--reuse", action="append", default=[], metavar="CELLS=DIR")
     a = ap.parse_args()
+    done = {int(k): Path(v) for k, v in (r.split("=", 1) for r in a.reuse)}
     runs = []
     print("| target cells | grid cells (half) | edge [m] | stop distance [m] | stop time [s] | peak F_x [N] "
           "| max cg_x [m] | drift | wall [s] |")
     print("|---|---|---|---|---|---|---|---|---|")
     for c in a.cells:
-        s, t, x, wall = run(c, a.end)
+        s, t, x, wall = reuse(done[c]) if c in done else run(c, a.end)
+        keep = t <= a.end + 1e-9
+        t, x = t[keep], x[keep]
         runs.append((s, t, x))
         edge = (2 * 1.285 * 2 * 1.285 * 12.5 / s["resolution_cells"]) ** (1 / 3)
         print(f"| {c} | {int(s['cells'])} | {edge:.4f} | {_f(s['stopping_distance_m'], 4)} "
