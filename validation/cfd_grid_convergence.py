@@ -71,7 +71,7 @@ def main() -> None:
         keep = t <= a.end + 1e-9
         t, x = t[keep], x[keep]
         runs.append((s, t, x))
-        edge = (2 * 1.285 * 2 * 1.285 * 12.5 / s["resolution_cells"]) ** (1 / 3)
+        edge = (2 * 1.285 * 2 * 1.285 * 12.5 / c) ** (1 / 3)  # the cube edge tank_grid uses
         print(f"| {c} | {int(s['cells'])} | {edge:.4f} | {_f(s['stopping_distance_m'], 4)} "
               f"| {_f(s['stopping_time_s'], 3)} "
               f"| {s['max_abs_slosh_force_x_N']:.0f} | {np.abs(x).max():.4f} | {s['liquid_volume_drift_rel']:.1e} "
@@ -85,7 +85,7 @@ def main() -> None:
     for name, d in ((f"{a.cells[1]} - {a.cells[0]}", d12), (f"{a.cells[2]} - {a.cells[1]}", d23)):
         dm = np.abs(d).max()
         print(f"  {name}: max {dm:.4f} m ({dm / amp:.1%}), RMS {np.sqrt(np.mean(d**2)):.4f} m")
-    h = [(1.0 / r[0]["resolution_cells"]) ** (1 / 3) for r in runs]
+    h = [(1.0 / c) ** (1 / 3) for c in a.cells]  # cell edge ~ target^(-1/3)
     r12, r23 = h[0] / h[1], h[1] / h[2]
     e12, e23 = np.sqrt(np.mean(d12**2)), np.sqrt(np.mean(d23**2))
     # observed order p: with E_i = C h_i^p, e12 / e23 = r23^p (r12^p - 1) / (r23^p - 1)
