@@ -112,7 +112,7 @@ def cmd_run(args) -> int:
 
     field_writer_every(sc)
     checkpoint_every(sc)
-    restart = None
+    restart, model = None, None
     if args.restart:  # the checkpointed model is the built one: check the scenario against it
         restart = load_checkpoint(args.restart)
         check_restart(sc, restart)
@@ -121,7 +121,7 @@ def cmd_run(args) -> int:
         from .simulation import build
 
         out = Path(args.out) if args.out else Path("runs") / Path(args.scenario).stem
-        build(sc)  # validates geometry and model settings before anything is written
+        _, _, model = build(sc)  # validates geometry and model settings before anything is written
     from .simulation import StopRequest
 
     if StopRequest.requested:
@@ -129,7 +129,7 @@ def cmd_run(args) -> int:
     cb, prog = _progress(sc.run.end_time, args.quiet)
     try:
         res = simulate(sc, callbacks=[cb] if cb else None, fields_dir=out / "fields", checkpoint_dir=out,
-                       restart=restart)
+                       restart=restart, model=model)
     finally:
         if prog is not None:
             prog.stop()

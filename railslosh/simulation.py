@@ -229,7 +229,7 @@ def build(scenario):
 
 def simulate(scenario, callbacks: list[Callback] | None = None, wall_time_limit: float | None = None,
              fields_dir: Path | None = None, checkpoint_dir: Path | None = None,
-             restart: Checkpoint | None = None) -> Result:
+             restart: Checkpoint | None = None, model: CoupledModel | None = None) -> Result:
     """Run a scenario in memory and return its Result (``.summary``, ``.timeseries``).
 
     ``fields_dir``: where the CFD fields go at ``output.fields_interval`` (VTK, ``io/fields.py``).
@@ -237,6 +237,8 @@ def simulate(scenario, callbacks: list[Callback] | None = None, wall_time_limit:
     when the run ends or is stopped between two exchange steps (``io/checkpoint.py``).
     ``restart``: a ``Checkpoint`` (``io.checkpoint.load_checkpoint``) to continue from; the
     scenario must be the checkpointed one but for ``run.end_time`` (ScenarioError otherwise).
+    ``model``: the model ``build(scenario)`` made, when the caller built it already (the CLI
+    does, to validate before anything is written); else it is built here.
     """
     from .io.checkpoint import CheckpointWriter, check_restart, checkpoint_every
     from .io.fields import FieldWriter, field_writer_every
@@ -245,7 +247,8 @@ def simulate(scenario, callbacks: list[Callback] | None = None, wall_time_limit:
     every = field_writer_every(scenario)
     ck_every = checkpoint_every(scenario) if checkpoint_dir is not None else None
     if restart is None:
-        _, _, model = build(scenario)
+        if model is None:
+            _, _, model = build(scenario)
         rec = Recorder()
     else:
         check_restart(scenario, restart)

@@ -35,8 +35,8 @@ def motion_mirror_symmetric(scenario: Any) -> bool:
         return True
     from ...prescribed import TableMotion
 
-    table = TableMotion(scenario.motion.file)
-    return bool(np.all(table.data[:, [2, 4, 6, 7, 9]] == 0.0))
+    rows = TableMotion.read(scenario.motion.file)
+    return bool(np.all(rows[:, [2, 4, 6, 7, 9]] == 0.0))
 
 
 def use_mirror(scenario: Any, tank: Any = None) -> bool:
