@@ -1,7 +1,8 @@
 """Wall time of the 80 s rigid-cargo run of examples/paper.toml (median of 5), and of the
 80 s coupled mechanical-analogue run, with the empty-wagon run as the in-run baseline; and a
 pneumatic emergency brake from 100 km/h to standstill (position P, cast-iron blocks, the
-mechanical analogue at 50 %), as a real-time factor (simulated / wall time of the time loop).
+mechanical analogue at 50 %), as a real-time factor (simulated / wall time of the time loop),
+with the CPU time beside it (on a shared machine the CPU time is the steadier figure).
 
 Usage: python benchmarks/wagon.py [--repeat 5] [--skip quasi_static]
 """
@@ -9,6 +10,7 @@ Usage: python benchmarks/wagon.py [--repeat 5] [--skip quasi_static]
 from __future__ import annotations
 
 import argparse
+import math
 import statistics
 import time
 from pathlib import Path
@@ -50,18 +52,32 @@ def main() -> None:
 
 
 PNEUMATIC = ["slosh.model=mechanical", "brake.kind=pneumatic", "brake.position=P", "brake.friction=cast_iron",
-             "run.initial_speed=27.7778", "run.end_time=40"]
+             "run.initial_speed=27.7778"]
 
 
 def pneumatic(repeat: int) -> None:
-    """The pneumatic emergency brake from 100 km/h: median wall times and the real-time factor."""
-    runs = [timed(PNEUMATIC) for _ in range(repeat)]
-    total = statistics.median(r[0] for r in runs)
-    loop = statistics.median(r[1] for r in runs)
-    s = runs[0][2]
-    print(f"  pneumatic 100 km/h  {total:7.3f} s | {loop:7.3f} s   40 s simulated: {40.0 / loop:5.1f}x real time "
-          f"(to the stop at {s['stopping_time_s']:.1f} s: {s['stopping_time_s'] / loop:5.1f}x), "
-          f"stop {s['stopping_distance_m']:.1f} m, wagon steps {s['wagon_steps']}")
+    """The pneumatic emergency brake from 100 km/h with the mechanical analogue: to standstill
+    (the first exchange step after the stop, found by a first run to 40 s) and to 40 s; median
+    wall and CPU times of the time loop and the real-time factor (simulated / wall)."""
+    first = timed([*PNEUMATIC, "run.end_time=40"])[2]
+    dt = 0.01
+    t_stop = math.ceil(first["stopping_time_s"] / dt) * dt
+    for label, end in (("to standstill", t_stop), ("to 40 s", 40.0)):
+        runs = [timed_cpu([*PNEUMATIC, f"run.end_time={end:.2f}"]) for _ in range(repeat)]
+        loop = statistics.median(r[1] for r in runs)
+        cpu = statistics.median(r[0] for r in runs)
+        s = runs[0][2]
+        print(f"  pneumatic 100 km/h {label:13s} {end:5.2f} s simulated: loop {loop:6.3f} s wall "
+              f"({end / loop:5.1f}x real time), whole run {cpu:6.3f} s CPU, stop {s['stopping_distance_m']:.1f} m "
+              f"at {s['stopping_time_s']:.2f} s, wagon steps {s['wagon_steps']}")
+
+
+def timed_cpu(overrides: list[str]) -> tuple[float, float, dict]:
+    """(CPU time of build + run, wall time of the time loop alone, summary)."""
+    sc = railslosh.load_scenario(EXAMPLE, overrides)
+    c0 = time.process_time()
+    res = railslosh.simulate(sc)
+    return time.process_time() - c0, res.summary["wall_time_s"], res.summary
 
 
 if __name__ == "__main__":

@@ -54,19 +54,20 @@ def gravity_vector(gravity: float, grade: float = 0.0) -> np.ndarray:
 def tank_state_from_wagon(y: np.ndarray, ydot: np.ndarray, gravity: float, pivot_z: float,
                           bogie_arm: float = 0.0, grade: float = 0.0) -> TankState:
     """Tank-frame kinematics from the wagon state y = [q, q'] and its derivative
-    (``bogie_arm``: pivot above the axles, m; ``grade``: gradient angle, rad)."""
+    (``bogie_arm``: pivot above the axles, m; ``grade``: gradient angle, rad); scalar
+    arithmetic for R^T u with R = R_y(theta) R_x(phi) written out (this runs every step)."""
     n = L.N_DOF
-    q, v, acc = y[:n], y[n:], ydot[n:]
-    th, ph = q[L.THC], q[L.PHC]
-    R = rotation(th, ph)
-    thb_dd = acc[L.THETA_B].sum()
-    a_world = np.array([acc[L.X] - pivot_z * acc[L.THC] - 0.5 * bogie_arm * thb_dd, pivot_z * acc[L.PHC],
-                        acc[L.ZC]])
-    g_eff = R.T @ (gravity_vector(gravity, grade) - a_world)
-    thd, phd = v[L.THC], v[L.PHC]
-    c, s = math.cos(ph), math.sin(ph)
+    th, ph = float(y[L.THC]), float(y[L.PHC])
+    thd, phd = float(y[n + L.THC]), float(y[n + L.PHC])
+    ax, ath, aph, azc = float(ydot[n + L.X]), float(ydot[n + L.THC]), float(ydot[n + L.PHC]), float(ydot[n + L.ZC])
+    thb_dd = float(ydot[n + L.THETA_B[0]] + ydot[n + L.THETA_B[1]])
+    u0 = -gravity * math.sin(grade) - (ax - pivot_z * ath - 0.5 * bogie_arm * thb_dd)
+    u1 = -pivot_z * aph
+    u2 = gravity * math.cos(grade) - azc
+    ct, st, c, s = math.cos(th), math.sin(th), math.cos(ph), math.sin(ph)
+    g_eff = np.array([ct * u0 - st * u2, st * s * u0 + c * u1 + ct * s * u2, st * c * u0 - s * u1 + ct * c * u2])
     omega = np.array([phd, thd * c, -thd * s])
-    alpha = np.array([acc[L.PHC], acc[L.THC] * c - thd * phd * s, -acc[L.THC] * s - thd * phd * c])
+    alpha = np.array([aph, ath * c - thd * phd * s, -ath * s - thd * phd * c])
     return TankState(g_eff, omega, alpha)
 
 
@@ -195,8 +196,11 @@ class Coupler:
         instability) instead of grinding on."""
         from .errors import NumericalError
 
-        f = float(np.max(np.abs(loads.force))) if np.all(np.isfinite(loads.force)) else np.inf
-        m = float(np.max(np.abs(loads.moment))) if np.all(np.isfinite(loads.moment)) else np.inf
+        fx, fy, fz = loads.force.tolist()
+        mx, my, mz = loads.moment.tolist()
+        f, m = max(abs(fx), abs(fy), abs(fz)), max(abs(mx), abs(my), abs(mz))
+        if not math.isfinite(fx + fy + fz + mx + my + mz):  # nan or inf anywhere
+            f = m = math.inf
         if f > self.force_bound or m > self.moment_bound:
             what = ("not finite" if not np.isfinite(max(f, m))
                     else f"{max(f, m):.3g} N (N m), over 10x the wagon weight")

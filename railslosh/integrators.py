@@ -8,9 +8,11 @@ Schemes are data in ``SCHEMES``; the tests run over all of them.
 (scipy's BDF is not offered: its higher orders are not A-stable, and on the lightly damped
 ~300 Hz wheelset modes it took ~400,000 steps for the 80 s run that Radau does in ~500.)
 - ``ros23`` (the default, ``run.integrator``): Shampine & Reichelt's Rosenbrock 2(3) (MATLAB
-  ode23s): L-stable, one LU and no Newton iteration per step; with the wagon's fused Numba step
-  it costs ~30 us a step, which makes it the fast choice for coupled runs whose exchange step
-  bounds every step.
+  ode23s): L-stable, one LU and no Newton iteration per step, which makes it the fast choice
+  for coupled runs whose exchange step bounds every step. The wagon supplies a fused Numba
+  step (``step_kernel``) and a fused loop of steps (``advance_kernel``, ``ROS23.advance``):
+  ``Stepper.advance_to`` then crosses a whole exchange step in one call, watching an event
+  of the form y[i] - c (``Event.component``) inside the loop.
 - ``rk4``: the paper's classical fourth-order Runge-Kutta, with automatic sub-stepping: the
   step is 90 % of RK4's stability limit (2.78 / spectral radius of the Jacobian, re-estimated
   every ``jac_interval`` steps), capped by ``max_step``. Explicit, so at standstill it needs
@@ -128,12 +130,13 @@ class ROS23(OdeSolver):
     """
 
     def __init__(self, fun, t0, y0, t_bound, jac=None, rtol=1e-6, atol=1e-9, first_step=None,
-                 max_step=np.inf, step_kernel=None, vectorized=False, **_):
+                 max_step=np.inf, step_kernel=None, advance_kernel=None, vectorized=False, **_):
         super().__init__(fun, t0, y0, t_bound, vectorized)
         if jac is None:
             raise ValueError("ROS23 needs the Jacobian")
         self.rtol, self.atol, self.max_step = rtol, atol, max_step
         self._step = step_kernel or _ros23_numpy(self.fun, jac)
+        self._advance = advance_kernel
         self.f = self.fun(self.t, self.y)
         self.h_abs = first_step or 1e-4
         self.h_prev = None
@@ -162,6 +165,22 @@ class ROS23(OdeSolver):
         self.h_abs = h_next
         return True, None
 
+    def advance(self, t_bound: float, max_steps: int,
+                watch: tuple[int, float, float]) -> tuple[int, int, str, np.ndarray]:
+        """Many steps towards t_bound in one call of the fused ``advance_kernel`` (the control
+        law of ``_step_impl``), returning early after a step in which y[i] - c crossed zero in
+        direction d, ``watch`` = (i, c, d) (i < 0: nothing watched). Returns (steps, status,
+        message, y at the last step's start); status is one of ``FUSED``."""
+        self.t_bound = t_bound
+        i, c, d = watch
+        (t, y, f, self.h_abs, h_prev, t_old, y_old, f_old, n, status, msg) = self._advance(
+            self.t, self.y, self.f, self.h_abs, t_bound, self.rtol, self.atol, self.max_step, max_steps, i, c, d)
+        if n:
+            self._old, self.t_old, self.h_prev = (t_old, y_old, f_old), t_old, h_prev
+        self.t, self.y, self.f = t, y, f
+        self.status = "finished" if self.direction * (t - t_bound) >= 0 else "running"
+        return n, status, msg, y_old
+
     @property
     def step_size(self):
         return self.h_prev
@@ -169,6 +188,11 @@ class ROS23(OdeSolver):
     def _dense_output_impl(self):
         t0, y0, f0 = self._old
         return _HermiteDense(t0, self.t, y0, self.y, f0, self.f)
+
+
+#: status codes of a fused ``advance_kernel`` (``ROS23.advance``): landed on t_bound, a watched
+#: crossing in the last step, the step budget spent; any other code is a failure (its message)
+FUSED = {"ok": 0, "event": 1, "stalled": 2}
 
 
 @dataclass(frozen=True)
@@ -190,13 +214,14 @@ SCHEMES: dict[str, Scheme] = {
 
 def make_solver(name: str, fun: Callable, t0: float, y0: np.ndarray, t_bound: float,
                 jac: Callable | None, rtol: float, atol: float, first_step: float | None = None,
-                max_step: float = np.inf, step_kernel: Callable | None = None) -> OdeSolver:
+                max_step: float = np.inf, step_kernel: Callable | None = None,
+                advance_kernel: Callable | None = None) -> OdeSolver:
     """Build the registered solver ``name`` over [t0, t_bound] (``step_kernel``: a fused
-    step for ``ros23``)."""
+    step for ``ros23``; ``advance_kernel``: its fused multi-step loop, ``ROS23.advance``)."""
     s = SCHEMES[name]
     if name == "ros23":
         return ROS23(fun, t0, y0, t_bound, jac=jac, rtol=rtol, atol=atol, first_step=first_step,
-                     max_step=max_step, step_kernel=step_kernel)
+                     max_step=max_step, step_kernel=step_kernel, advance_kernel=advance_kernel)
     if s.implicit:
         kw = {"rtol": rtol, "atol": atol, "jac": jac, "max_step": max_step}
         if first_step is not None:
@@ -255,6 +280,8 @@ class Event:
     direction: float = 0.0
     terminal: bool = False
     count: int = 1
+    component: int | None = None  # fun is y[component] - level: a fused solver loop can watch it
+    level: float = 0.0
 
 
 class Stepper:
@@ -266,8 +293,10 @@ class Stepper:
 
     def __init__(self, scheme: str, fun: Callable, jac: Callable | None, t0: float, y0: np.ndarray,
                  rtol: float, atol: float, step_kernel: Callable | None = None,
-                 events: tuple[Event, ...] = (), max_steps: int = 20000) -> None:
+                 events: tuple[Event, ...] = (), max_steps: int = 20000,
+                 advance_kernel: Callable | None = None) -> None:
         self.scheme, self.fun, self.jac, self.step_kernel = scheme, fun, jac, step_kernel
+        self.advance_kernel = advance_kernel
         self.rtol, self.atol, self.max_steps = rtol, atol, max_steps
         self.events = tuple(events)
         self.t_events: list[list[float]] = [[] for _ in self.events]
@@ -285,30 +314,39 @@ class Stepper:
         s = self.solver
         if s is None or s.t != self.t:
             s = self.solver = make_solver(self.scheme, self.fun, self.t, self.y, t1, self.jac, self.rtol,
-                                          self.atol, first_step=self.h, step_kernel=self.step_kernel)
+                                          self.atol, first_step=self.h, step_kernel=self.step_kernel,
+                                          advance_kernel=self.advance_kernel)
         else:  # scipy's OdeSolver re-reads t_bound every step
             s.t_bound = t1
             s.status = "running"
         return s
 
     def advance_to(self, t1: float) -> np.ndarray:
-        """Step to t1 and return the state there."""
+        """Step to t1 and return the state there (through the solver's fused loop,
+        ``ROS23.advance``, where it has one and every watched event is a component's level)."""
         s = self._solver(t1)
         n0 = self.steps
         while s.t < t1 - 1e-12 * max(1.0, t1):
             if self.steps - n0 > self.max_steps:
-                raise NumericalError(
-                    f"wagon integrator stalled ({self.max_steps} steps without reaching t = {t1:.6g} s)", s.t,
-                    "the motion is diverging or extremely stiff: check the coupling scheme "
-                    "and the wagon parameters, or lower run.exchange_step")
+                self._stalled(t1, s.t)
             y_old = s.y
-            msg = s.step()
-            self.steps += 1
-            if s.status == "failed" or not np.all(np.isfinite(s.y)):
-                raise NumericalError(f"wagon integrator ({self.scheme}) failed: {msg or 'non-finite state'}",
-                                     s.t, "check the wagon parameters, or lower run.rtol / run.exchange_step")
-            if s.step_size is not None and s.step_size > 0:
-                self.h = s.step_size
+            watch = self._watch() if getattr(s, "_advance", None) is not None else None
+            if watch is not None:
+                n, status, msg, y_old = s.advance(t1, self.max_steps - (self.steps - n0), watch)
+                self.steps += n
+                if status not in (FUSED["ok"], FUSED["event"], FUSED["stalled"]):
+                    self._failed(msg, s.t)
+                if n and s.step_size > 0:
+                    self.h = s.step_size
+                if status != FUSED["event"]:
+                    continue
+            else:
+                msg = s.step()
+                self.steps += 1
+                if s.status == "failed" or not np.all(np.isfinite(s.y)):
+                    self._failed(msg, s.t)
+                if s.step_size is not None and s.step_size > 0:
+                    self.h = s.step_size
             te = self._find_events(s, y_old)
             if te is not None:  # a terminal event: stop there
                 self.t, self.y, self.solver = te, s.dense_output()(te), None
@@ -316,6 +354,26 @@ class Stepper:
         y = s.y.copy() if abs(s.t - t1) <= 1e-12 * max(1.0, t1) else s.dense_output()(t1)
         self.t, self.y = t1, y
         return y
+
+    def _stalled(self, t1: float, t: float) -> None:
+        raise NumericalError(
+            f"wagon integrator stalled ({self.max_steps} steps without reaching t = {t1:.6g} s)", t,
+            "the motion is diverging or extremely stiff: check the coupling scheme "
+            "and the wagon parameters, or lower run.exchange_step")
+
+    def _failed(self, msg: str | None, t: float) -> None:
+        raise NumericalError(f"wagon integrator ({self.scheme}) failed: {msg or 'non-finite state'}",
+                             t, "check the wagon parameters, or lower run.rtol / run.exchange_step")
+
+    def _watch(self) -> tuple[int, float, float] | None:
+        """(component, level, direction) of the one event still watched, (-1, 0, 0) for none;
+        None where a fused loop cannot watch them (more than one, or a general function)."""
+        live = [ev for i, ev in enumerate(self.events) if len(self.t_events[i]) < ev.count]
+        if not live:
+            return (-1, 0.0, 0.0)
+        if len(live) > 1 or live[0].component is None:
+            return None
+        return (live[0].component, live[0].level, live[0].direction)
 
     def _find_events(self, s: OdeSolver, y_old: np.ndarray) -> float | None:
         """Record the events of the last step; the time of a terminal one, else None."""

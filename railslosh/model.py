@@ -22,6 +22,7 @@ from .integrators import Event, Stepper
 from .outputs import loads_outputs, tank_state_outputs
 from .slosh.base import Loads, SloshModel, TankState, rigid_loads
 from .wagon import layout as L
+from .wagon.brake import cylinder_pressure_at
 from .wagon.model import Cargo, WagonModel, gradient_profile
 
 N = L.N_DOF
@@ -65,17 +66,20 @@ class WagonSide:
     def tank_state(self) -> TankState:
         """The tank's kinematics at the wagon's current state (remembered: the start of an
         exchange step is the end of the last one)."""
+        return self.kinematics()[1]
+
+    def kinematics(self) -> tuple[np.ndarray, TankState]:
+        """(dy/dt, tank state) at the wagon's current state, remembered until the state or the
+        load ramp changes (the stepper replaces its state array, never changes it in place)."""
         t, y = self.stepper.t, self.stepper.y
         c = self._state_cache
-        if c is not None and c[0] == t and c[2] is self.wagon._ramp and np.array_equal(c[1], y):
+        if c is not None and c[0] == t and c[2] is self.wagon._ramp and c[1] is y:
             return c[3]
-        state = self._tank_state(t, y)
-        self._state_cache = (t, y.copy(), self.wagon._ramp, state)
-        return state
-
-    def _tank_state(self, t: float, y: np.ndarray) -> TankState:
-        return cpl.tank_state_from_wagon(y, self.wagon.rhs(t, y), self.g, self.pivot_z, self.bogie_arm,
-                                         self.wagon.angle_at(float(y[L.X])))  # the gradient where the wagon is
+        ydot = self.wagon.rhs(t, y)
+        state = cpl.tank_state_from_wagon(y, ydot, self.g, self.pivot_z, self.bogie_arm,
+                                          self.wagon.angle_at(float(y[L.X])))  # the gradient where the wagon is
+        self._state_cache = (t, y, self.wagon._ramp, (ydot, state))
+        return ydot, state
 
     def save(self):
         s = self.stepper
@@ -96,7 +100,7 @@ class WagonSide:
         R = cpl.rotation(y[L.THC], y[L.PHC])
         Q = cpl.generalized_from_tank_loads(loads.force, loads.moment, self.pivot_z, R, self.bogie_arm)
         if self.added_mass is not None:  # the loads hold -A q'', which the wagon's M + A already has
-            Q += self.added_mass @ self.wagon.rhs(self.stepper.t, y)[N:]
+            Q += self.added_mass @ self.kinematics()[0][N:]
         return Q
 
     def accept(self, ext_used: np.ndarray, ext: np.ndarray, fresh: bool) -> None:
@@ -161,14 +165,16 @@ class CoupledModel(CarriesLiquid):
         y[N + L.X] = v0
         y[N + L.BETA_W] = v0 / wagon_params.r_w
         self.x0 = float(y[L.X])
-        stop = Event(lambda t, y: y[N + L.X] - run.stop_speed, direction=-1.0, count=1)
+        stop = Event(lambda t, y: y[N + L.X] - run.stop_speed, direction=-1.0, count=1, component=N + L.X,
+                     level=run.stop_speed)
         stepper = Stepper(run.integrator, wagon.rhs, wagon.jac_fast, 0.0, y, run.rtol, run.atol,
-                          step_kernel=wagon.ros23_step, events=(stop,))
+                          step_kernel=wagon.ros23_step, events=(stop,), advance_kernel=wagon.ros23_advance)
         self.side = WagonSide(wagon, stepper, g, self.pivot_z, ext, self.bogie_arm, self.grade, added)
         w = wagon.total_mass * g
         self.coupler = cpl.Coupler(run.scheme, run.iterations, run.tolerance, w, 10.0 * w, 10.0 * w * tank_length)
         self.stopped_at_start = v0 <= run.stop_speed
-        wagon.ros23_step(0.0, y, wagon.rhs(0.0, y), 1e-6)  # compile/load the kernels now
+        wagon.ros23_advance(0.0, y, wagon.rhs(0.0, y), 1e-6, 1e-6, run.rtol, run.atol, np.inf, 10, -1, 0.0, 0.0)
+        # (compiles or loads the kernels now)
 
     def _exchanged(self, loads: Loads, state: TankState) -> tuple[np.ndarray, np.ndarray]:
         ex = cpl.exchanged_load(self.slosh, loads, state, self.run.scheme)
@@ -226,22 +232,18 @@ class CoupledModel(CarriesLiquid):
     def sample(self) -> dict:
         """Named outputs at the current time (``outputs.OUTPUTS``)."""
         w, y, t = self.wagon, self.y, self.t
-        ydot = w.rhs(t, y)
-        q, v = y[:N], y[N:]
-        state = cpl.tank_state_from_wagon(y, ydot, self.g, self.pivot_z, self.bogie_arm, w.angle_at(float(y[L.X])))
+        ydot, state = self.side.kinematics()
+        v = y[N:]
         loads = self.loads if self.exchanging else rigid_loads(self.slosh.frozen, state)
-        P = w.wheel_loads(q)
-        F, _, _, _ = w.creep(v, P)
-        Tb, _ = w.brake_torque(t, v)
+        P, F, Tb = w.wheel_outputs(t, y)
         out: dict = {"x": y[L.X] - self.x0, "v": v[L.X], "a": ydot[N + L.X],
                      "z_c": y[L.ZC] - self.q_eq[L.ZC], "theta_c": y[L.THC] - self.q_eq[L.THC],
                      "phi_c": y[L.PHC] - self.q_eq[L.PHC]}
         out.update(loads_outputs(loads))
         out.update(tank_state_outputs(state))
-        out.update(wheel_load=P, creep_force=F.sum(axis=1), brake_torque=Tb,
-                   wheelset_speed=w.p.r_w * v[L.BETA_W])
+        out.update(wheel_load=P, creep_force=F, brake_torque=Tb, wheelset_speed=w.p.r_w * v[L.BETA_W])
         if w.bc.kind == "pneumatic":
-            out["brake_cylinder_pressure"] = float(w.cylinder_pressure(np.array([t]))[0])
+            out["brake_cylinder_pressure"] = cylinder_pressure_at(t, w.brake_params)
         return out
 
     def checkpoint(self) -> dict:

@@ -136,6 +136,12 @@ class Record:
         return len(self.iteration)
 
     def append(self, iteration: int, sample: dict) -> None:
+        cols = self.columns
+        if sample.keys() == cols.keys():  # the usual case: the same names as before
+            for k, v in sample.items():
+                cols[k].append(v)
+            self.iteration.append(int(iteration))
+            return
         n = len(self.iteration)
         for k, v in sample.items():
             if k not in self.columns:

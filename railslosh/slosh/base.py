@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 import numpy as np
+from numba import njit
 
 
 @dataclass(frozen=True)
@@ -108,12 +109,32 @@ def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
+@njit(cache=True)
+def _cross(a, b):
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+@njit(cache=True)
+def _mv(J, a):
+    out = np.empty(3)
+    for i in range(3):
+        out[i] = J[i, 0] * a[0] + J[i, 1] * a[1] + J[i, 2] * a[2]
+    return out
+
+
+@njit(cache=True)
+def rigid_load_arrays(mass, c, J, g_eff, w, al):
+    """F = m (g_eff - alpha x c - omega x (omega x c)), M = c x F - (J alpha + omega x J omega)."""
+    acc_rel = _cross(al, c) + _cross(w, _cross(w, c))
+    force = mass * (g_eff - acc_rel)
+    moment = _cross(c, force) - (_mv(J, al) + _cross(w, _mv(J, w)))
+    return force, moment
+
+
 def rigid_loads(body: RigidBody, state: TankState) -> Loads:
     """Force and moment of a rigid body on the tank (Newton-Euler, see module docstring)."""
-    c, J, w, al = body.centroid, body.inertia, state.omega, state.alpha
-    acc_rel = cross(al, c) + cross(w, cross(w, c))
-    force = body.mass * (state.g_eff - acc_rel)
-    moment = cross(c, force) - (J @ al + cross(w, J @ w))
+    c = body.centroid
+    force, moment = rigid_load_arrays(float(body.mass), c, body.inertia, state.g_eff, state.omega, state.alpha)
     return Loads(force, moment, c.copy())
 
 

@@ -39,6 +39,7 @@ from typing import Any
 import numpy as np
 from scipy.linalg import expm
 
+from . import oscillators as osc
 from .base import Loads, RigidBody, SloshModel, TankMotion, TankState, cross, register, rigid_loads
 from .modal import ModalResult, compute_modes
 from .rigid import frozen_liquid, liquid_body
@@ -96,6 +97,8 @@ class MechanicalModel(SloshModel):
         self.e = np.eye(3)[self.axis] if self.axis.size else np.zeros((0, 3))
         self.pxe = np.cross(self.pos, self.e) if self.axis.size else np.zeros((0, 3))
         self.static_corr = corr  # kg m: residual first-moment per unit tilt, x and y
+        self._extra_names = [f"d_{'xy'[a]}{i + 1}" for i, a in enumerate(self.axis)]
+        self._underdamped = bool(np.all(self.zeta < 1.0) and np.all(self.lam > 0.0))
         self.d = np.zeros(self.m.size)
         self.v = np.zeros(self.m.size)
         self.t = 0.0
@@ -158,6 +161,11 @@ class MechanicalModel(SloshModel):
             )
             nsub = max(1, math.ceil(motion.dt * math.sqrt(w2max) / (2 * math.pi) * 16))
             h = motion.dt / nsub
+            g0, g1 = np.asarray(motion.start.g_eff, float), np.asarray(motion.end.g_eff, float)
+            if self._underdamped and g0[2] > 0.0 and g1[2] > 0.0:  # every mode oscillates: the kernel
+                self.d, self.v = osc.substeps(self.d, self.v, self.zeta, self.lam, self.axis, g0, g1,
+                                              float(motion.dt), nsub)
+                nsub = 0
             for k in range(nsub):
                 t0 = motion.t0 + k * h
                 s0, s1 = motion.at(t0), motion.at(t0 + h)
@@ -199,21 +207,13 @@ class MechanicalModel(SloshModel):
 
     def accelerations(self, state: TankState) -> np.ndarray:
         """d_n'' of the oscillators under ``state``, m/s^2."""
-        w2 = self._omega2(state)
-        return self._forcing(state) - 2 * self.zeta * np.sqrt(w2) * self.v - w2 * self.d
+        return osc.accelerations(self.d, self.v, self.zeta, self.lam, self.axis, np.asarray(state.g_eff, float))
 
     def _loads(self, state: TankState) -> Loads:
         base = rigid_loads(self.frozen, state)
-        force, moment = base.force.copy(), base.moment.copy()
         g = np.asarray(state.g_eff, float)
-        if self.m.size:
-            acc = self.accelerations(state)
-            force -= (self.m * acc) @ self.e
-            e = self.e
-            exg = np.column_stack((e[:, 1] * g[2] - e[:, 2] * g[1], e[:, 2] * g[0] - e[:, 0] * g[2],
-                                   e[:, 0] * g[1] - e[:, 1] * g[0]))  # e x g (np.cross is slow here)
-            moment += (self.m * self.d) @ exg - (self.m * acc) @ self.pxe
-        first = (self.m * self.d) @ self.e if self.m.size else np.zeros(3)
+        dF, dM, first = osc.loads(self.m, self.d, self.v, self.zeta, self.lam, self.axis, self.pxe, g)
+        force, moment = base.force + dF, base.moment + dM
         gz = float(g[2])
         if gz > 0 and np.any(self.static_corr):
             res = self.static_corr * g / gz
@@ -222,8 +222,7 @@ class MechanicalModel(SloshModel):
             first = first + res
         mass = self.frozen.mass
         centroid = self.frozen.centroid + first / mass if mass > 0 else base.centroid
-        extra = {f"d_{'xy'[a]}{i + 1}": float(v) for i, (a, v) in enumerate(
-            zip(self.axis, self.d, strict=True))}
+        extra = dict(zip(self._extra_names, self.d.tolist(), strict=True))
         return Loads(force, moment, centroid, extra)
 
     # ------------------------------------------------------------------ bookkeeping

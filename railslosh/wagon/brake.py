@@ -145,9 +145,14 @@ def max_pressure(bc, total_mass: float, tare_mass: float) -> float:
 def cylinder_pressure(t: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Brake-cylinder pressure (Pa) at times t of a pneumatic brake's BRAKE_FIELDS (0 for torque)."""
     t = np.atleast_1d(np.asarray(t, float))
+    return np.array([cylinder_pressure_at(float(x), b) for x in t])
+
+
+def cylinder_pressure_at(t: float, b: np.ndarray) -> float:
+    """``cylinder_pressure`` at one time t (s), Pa."""
     if b[0] < 0.5:
-        return np.zeros_like(t)
-    return np.array([b[1] * fill_fraction(float(x), b[3], b[2], b[4], b[10], b[11]) for x in t])
+        return 0.0
+    return float(b[1] * fill_fraction(t, b[3], b[2], b[4], b[10], b[11]))
 
 
 def holding_force(b: np.ndarray, r_w: float) -> float:

@@ -24,7 +24,7 @@ from .wsp import factor as wsp_factor
 # layout of the float parameter array. Numba's cache (cache=True) is keyed on this file only and
 # freezes B0, B1, IEXT at compile time: a change of brake.BRAKE_FIELDS must change this file too
 # (LAYOUT below), or a stale cache reads the parameters at the old offsets.
-LAYOUT = "brake fields 12 (release); 13 wheel-slide protection numbers at IWSP; gradient profile at IPROF"
+LAYOUT = "brake fields 12 (release); 13 wheel-slide protection numbers at IWSP; gradient profile at IPROF; v2"
 PF = ("l_p", "C_H", "r_w", "f_creep", "v_reg", "mu", "omega0") + BRAKE_FIELDS + (
     "ext_t0", "ext_t1", "saturating", "res_a", "res_b", "res_c", "c_contact") + tuple(f"wsp{i}" for i in range(N_WSP))
 B0, B1 = 7, 7 + len(BRAKE_FIELDS)  # the brake's slice
@@ -74,40 +74,48 @@ def resistance(v, pf):
 
 
 @njit(cache=True)
+def wheelset(t, q, v, s, pf, j, zw, phw, bw):
+    """Wheelset j's contact and brake: Hertz loads (Pl, Pr), their damping (Dl, Dr), the creep
+    force summed over both wheels Fs (N) and the brake torque Tb (N m); s = sqrt(v^2 + v_reg^2)."""
+    l_p, C_H, r_w, f_creep, mu, omega0 = pf[0], pf[1], pf[2], pf[3], pf[5], pf[6]
+    z = q[zw[j]]
+    ph = q[phw[j]]
+    dl = z - l_p * ph
+    dr = z + l_p * ph
+    Pl = C_H * dl * math.sqrt(dl) if dl > 0.0 else 0.0
+    Pr = C_H * dr * math.sqrt(dr) if dr > 0.0 else 0.0
+    cc = pf[IEXT + 6]
+    Dl = cc * (v[zw[j]] - l_p * v[phw[j]]) if dl > 0.0 else 0.0
+    Dr = cc * (v[zw[j]] + l_p * v[phw[j]]) if dr > 0.0 else 0.0
+    xi = (v[0] - r_w * v[bw[j]]) / s
+    lin = -f_creep * xi
+    if pf[IEXT + 2] > 0.5:
+        Fs = 0.0
+        for P in (Pl, Pr):
+            mn = max(mu * P, 1e-9)
+            u = min(abs(lin) / mn, 3.0)
+            Fs += math.copysign(mn * (u - u * u / 3.0 + u * u * u / 27.0), lin)
+    else:
+        Fs = 2.0 * lin
+    Tb, _ = wheelset_torque(t, v[bw[j]], r_w, omega0, pf[B0:B1], wsp_factor(t, pf[IWSP:IWSP + N_WSP], j))
+    return Pl, Pr, Dl, Dr, Fs, Tb
+
+
+@njit(cache=True)
 def rhs(t, y, pf, Qg, Ktot, C, Minv, ext1, dext, zw, phw, bw, thb):
     """dy/dt of y = [q, q'] (see ``WagonModel.forces``)."""
     n = Qg.shape[1]
     q, v = y[:n], y[n:]
     ext = _ext(t, pf, ext1, dext)
-    l_p, C_H, r_w, f_creep, v_reg, mu, omega0 = pf[0], pf[1], pf[2], pf[3], pf[4], pf[5], pf[6]
-    bp = pf[B0:B1]
+    l_p, r_w, v_reg = pf[0], pf[2], pf[4]
     Q = gravity(q[0], Qg, pf)[0] - Ktot @ q - C @ v + ext
     s = math.sqrt(v[0] * v[0] + v_reg * v_reg)
     total_creep = 0.0
     for j in range(zw.shape[0]):
-        z = q[zw[j]]
-        ph = q[phw[j]]
-        dl = z - l_p * ph
-        dr = z + l_p * ph
-        Pl = C_H * dl * math.sqrt(dl) if dl > 0.0 else 0.0
-        Pr = C_H * dr * math.sqrt(dr) if dr > 0.0 else 0.0
-        cc = pf[IEXT + 6]
-        Dl = cc * (v[zw[j]] - l_p * v[phw[j]]) if dl > 0.0 else 0.0
-        Dr = cc * (v[zw[j]] + l_p * v[phw[j]]) if dr > 0.0 else 0.0
+        Pl, Pr, Dl, Dr, Fs, Tb = wheelset(t, q, v, s, pf, j, zw, phw, bw)
         Q[zw[j]] -= Pl + Pr + Dl + Dr
         Q[phw[j]] -= l_p * (Pr + Dr - Pl - Dl)
-        xi = (v[0] - r_w * v[bw[j]]) / s
-        lin = -f_creep * xi
-        if pf[IEXT + 2] > 0.5:
-            Fs = 0.0
-            for P in (Pl, Pr):
-                mn = max(mu * P, 1e-9)
-                u = min(abs(lin) / mn, 3.0)
-                Fs += math.copysign(mn * (u - u * u / 3.0 + u * u * u / 27.0), lin)
-        else:
-            Fs = 2.0 * lin
         total_creep += Fs
-        Tb, _ = wheelset_torque(t, v[bw[j]], r_w, omega0, bp, wsp_factor(t, pf[IWSP:IWSP + N_WSP], j))
         Q[bw[j]] -= r_w * Fs + Tb
         Q[thb[j]] -= Tb  # the reaction on the bogie frame that carries the blocks
     Q[0] += total_creep + resistance(v[0], pf)[0]
@@ -118,8 +126,24 @@ def rhs(t, y, pf, Qg, Ktot, C, Minv, ext1, dext, zw, phw, bw, thb):
 
 
 @njit(cache=True)
-def jac(t, y, pf, Qg, Ktot, C, Minv, ext1, dext, zw, phw, bw, thb):
-    """d(rhs)/dy (the saturating law's dependence on the wheel load left out)."""
+def wheel_outputs(t, y, pf, zw, phw, bw):
+    """Per-wheel Hertz loads (8,: ws1 L, ws1 R, ws2 L, ...), N; creep force (4,), N, and brake
+    torque (4,), N m, per wheelset: the laws of ``rhs`` for the named outputs."""
+    n = y.shape[0] // 2
+    q, v = y[:n], y[n:]
+    s = math.sqrt(v[0] * v[0] + pf[4] * pf[4])
+    m = zw.shape[0]
+    P, F, T = np.empty(2 * m), np.empty(m), np.empty(m)
+    for j in range(m):
+        Pl, Pr, _, _, Fs, Tb = wheelset(t, q, v, s, pf, j, zw, phw, bw)
+        P[2 * j], P[2 * j + 1], F[j], T[j] = Pl, Pr, Fs, Tb
+    return P, F, T
+
+
+@njit(cache=True)
+def jac_blocks(t, y, pf, Qg, Ktot, C, Minv, ext1, dext, zw, phw, bw, thb):
+    """The acceleration rows of d(rhs)/dy: (M^-1 dQ/dq, M^-1 dQ/dq') (the saturating law's
+    dependence on the wheel load left out)."""
     n = Qg.shape[1]
     q, v = y[:n], y[n:]
     l_p, C_H, r_w, f_creep, v_reg, mu, omega0 = pf[0], pf[1], pf[2], pf[3], pf[4], pf[5], pf[6]
@@ -166,11 +190,19 @@ def jac(t, y, pf, Qg, Ktot, C, Minv, ext1, dext, zw, phw, bw, thb):
         Jv[bw[j], bw[j]] -= r_w * dF * dxi_dw * r_w + dTb
         Jv[thb[j], bw[j]] -= dTb
     Jv[0, 0] += resistance(v[0], pf)[1]
+    return Minv @ Jq, Minv @ Jv
+
+
+@njit(cache=True)
+def jac(t, y, pf, Qg, Ktot, C, Minv, ext1, dext, zw, phw, bw, thb):
+    """d(rhs)/dy = [[0, I], [M^-1 dQ/dq, M^-1 dQ/dq']] (``jac_blocks``)."""
+    n = Qg.shape[1]
+    A, B = jac_blocks(t, y, pf, Qg, Ktot, C, Minv, ext1, dext, zw, phw, bw, thb)
     J = np.zeros((2 * n, 2 * n))
     for i in range(n):
         J[i, n + i] = 1.0
-    J[n:, :n] = Minv @ Jq
-    J[n:, n:] = Minv @ Jv
+    J[n:, :n] = A
+    J[n:, n:] = B
     return J
 
 
@@ -215,24 +247,38 @@ def lu_solve(LU, piv, b):
 
 
 @njit(cache=True)
+def _schur_solve(A, LU, piv, a, r):
+    """Solve (I - a J) k = r for J = [[0, I], [A, B]] from the LU of S = I - a B - a^2 A:
+    k_v = S^-1 (r_v + a A r_q), k_q = r_q + a k_v (block elimination of the first-order form)."""
+    n = A.shape[0]
+    kv = lu_solve(LU, piv, r[n:] + a * (A @ r[:n]))
+    k = np.empty(2 * n)
+    k[:n] = r[:n] + a * kv
+    k[n:] = kv
+    return k
+
+
+@njit(cache=True)
 def ros23_step(t, y, f0, h, pf, Qg, Ktot, C, Minv, ext1, dext, zw, phw, bw, thb):
     """One step of Shampine & Reichelt's L-stable Rosenbrock 2(3) pair (MATLAB ode23s,
-    SIAM J. Sci. Comput. 18, 1997). Returns y_new, f(t+h, y_new), the error estimate."""
+    SIAM J. Sci. Comput. 18, 1997), W = I - h d J solved by block elimination (``_schur_solve``:
+    a 22 x 22 LU instead of 44 x 44). Returns y_new, f(t+h, y_new), the error estimate."""
     d = 1.0 / (2.0 + math.sqrt(2.0))
     e32 = 6.0 + math.sqrt(2.0)
-    m = y.shape[0]
-    J = jac(t, y, pf, Qg, Ktot, C, Minv, ext1, dext, zw, phw, bw, thb)
+    n = Qg.shape[1]
+    A, B = jac_blocks(t, y, pf, Qg, Ktot, C, Minv, ext1, dext, zw, phw, bw, thb)
     dt = 1e-7 * max(1.0, abs(t))
     T = (rhs(t + dt, y, pf, Qg, Ktot, C, Minv, ext1, dext, zw, phw, bw, thb) - f0) / dt
-    W = -h * d * J
-    for i in range(m):
-        W[i, i] += 1.0
-    piv = lu_factor(W)
-    k1 = lu_solve(W, piv, f0 + h * d * T)
+    a = h * d
+    S = -a * B - (a * a) * A
+    for i in range(n):
+        S[i, i] += 1.0
+    piv = lu_factor(S)
+    k1 = _schur_solve(A, S, piv, a, f0 + a * T)
     f1 = rhs(t + 0.5 * h, y + 0.5 * h * k1, pf, Qg, Ktot, C, Minv, ext1, dext, zw, phw, bw, thb)
-    k2 = lu_solve(W, piv, f1 - k1) + k1
+    k2 = _schur_solve(A, S, piv, a, f1 - k1) + k1
     y_new = y + h * k2
     f2 = rhs(t + h, y_new, pf, Qg, Ktot, C, Minv, ext1, dext, zw, phw, bw, thb)
-    k3 = lu_solve(W, piv, f2 - e32 * (k2 - f1) - 2.0 * (k1 - f0) + h * d * T)
+    k3 = _schur_solve(A, S, piv, a, f2 - e32 * (k2 - f1) - 2.0 * (k1 - f0) + a * T)
     err = (h / 6.0) * (k1 - 2.0 * k2 + k3)
     return y_new, f2, err

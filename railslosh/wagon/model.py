@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import brake, contact, kernels, suspension, wsp
+from . import brake, contact, kernels, rosenbrock, suspension, wsp
 from . import layout as L
 
 
@@ -269,10 +269,11 @@ class WagonModel:
         """Arguments after (t, y) of the Numba kernels (``kernels.py``), for the current ramp
         (remembered until the ramp, ``ext`` or the wheel-slide protection's command change: they
         are replaced, never changed in place)."""
-        key = (self._ramp, self.ext, None if self.wsp is None else self.wsp.w)
+        w = None if self.wsp is None else self.wsp.w
         c = getattr(self, "_args_cache", None)
-        if c is not None and all(a is b for a, b in zip(c[0], key, strict=True)):
+        if c is not None and c[0][0] is self._ramp and c[0][1] is self.ext and c[0][2] is w:
             return c[1]
+        key = (self._ramp, self.ext, w)
         args = self._kernel_args()
         self._args_cache = (key, args)
         return args
@@ -293,6 +294,20 @@ class WagonModel:
     def ros23_step(self, t: float, y: np.ndarray, f0: np.ndarray, h: float):
         """One fused Rosenbrock step (``kernels.ros23_step``)."""
         return kernels.ros23_step(t, y, f0, h, *self.kernel_args())
+
+    def ros23_advance(self, t: float, y: np.ndarray, f: np.ndarray, h: float, t_bound: float, rtol: float,
+                      atol: float, max_step: float, max_steps: int, ev_i: int, ev_c: float, ev_dir: float) -> tuple:
+        """Adaptive Rosenbrock steps towards t_bound in one Numba call (``rosenbrock.advance``):
+        its returns plus the failure's message ('' when none)."""
+        out = rosenbrock.advance(t, y, f, h, t_bound, rtol, atol, max_step, max_steps, ev_i, ev_c, ev_dir,
+                                 *self.kernel_args())
+        return (*out, rosenbrock.MESSAGES.get(out[-1], ""))
+
+    def wheel_outputs(self, t: float, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Wheel loads (8,), N; creep force (4,), N, and brake torque (4,), N m, per wheelset, at
+        (t, y) (``kernels.wheel_outputs``: the laws the equations of motion use)."""
+        return kernels.wheel_outputs(t, np.ascontiguousarray(y, dtype=float), self.kernel_args()[0],
+                                     L.Z_W, L.PHI_W, L.BETA_W)
 
     def rhs_numpy(self, t: float, y: np.ndarray) -> np.ndarray:
         """The same derivative from the numpy ``forces`` (reference for the kernel)."""

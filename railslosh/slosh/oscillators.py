@@ -1,0 +1,75 @@
+"""Numba kernels of the mechanical analogue (``mechanical.py``): arrays and scalars only.
+
+``substeps`` advances every under-damped oscillator
+
+    d'' + 2 zeta w d' + w^2 d = f(t),   f = g_eff[axis] linear in time, w^2 = lam g_eff,z
+
+exactly over ``nsub`` sub-steps of one exchange step, g_eff linear between its values at the
+step's ends and w frozen at each sub-step's midpoint: with the particular solution
+d_p = A + B tau (B = f'/w^2, A = (f0 - 2 zeta w B)/w^2) the homogeneous rest u = d - d_p is
+the damped free oscillation, u(h) = e^(-zeta w h) [(cos w_d h + zeta w/w_d sin w_d h) u0 +
+sin w_d h / w_d u0'] (w_d = w sqrt(1 - zeta^2)). ``mechanical.MechanicalModel`` falls back to
+its general (over-damped, w^2 <= 0) step where these conditions do not hold.
+
+``loads`` is the oscillators' share of the force and moment on the tank (module doc of
+``mechanical.py``): dF = -sum m d'' e, dM = sum m [d e x g_eff - (p x e) d''].
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def substeps(d, v, zeta, lam, axis, g_start, g_end, dt, nsub):
+    """(d, v) after dt in nsub exact sub-steps (module doc); inputs are not changed."""
+    d, v = d.copy(), v.copy()
+    h = dt / nsub
+    for k in range(nsub):
+        a0, a1, am = k / nsub, (k + 1) / nsub, (k + 0.5) / nsub
+        gz = (1.0 - am) * g_start[2] + am * g_end[2]
+        for n in range(d.shape[0]):
+            i = axis[n]
+            f0 = (1.0 - a0) * g_start[i] + a0 * g_end[i]
+            f1 = (1.0 - a1) * g_start[i] + a1 * g_end[i]
+            w2 = lam[n] * max(gz, 0.0)
+            w, z = math.sqrt(w2), zeta[n]
+            B = (f1 - f0) / h / w2
+            A = (f0 - 2.0 * z * w * B) / w2
+            u0, up0 = d[n] - A, v[n] - B
+            wd = w * math.sqrt(1.0 - z * z)
+            ex = math.exp(-z * w * h)
+            c, s = math.cos(wd * h), math.sin(wd * h)
+            u1 = ex * ((c + z * w / wd * s) * u0 + s / wd * up0)
+            up1 = ex * (-w * w / wd * s * u0 + (c - z * w / wd * s) * up0)
+            d[n], v[n] = u1 + A + B * h, up1 + B
+    return d, v
+
+
+@njit(cache=True)
+def accelerations(d, v, zeta, lam, axis, g):
+    """d_n'' = g[axis_n] - 2 zeta_n w_n d_n' - w_n^2 d_n, w_n^2 = lam_n max(g_z, 0)."""
+    out = np.empty(d.shape[0])
+    for n in range(d.shape[0]):
+        w2 = lam[n] * max(g[2], 0.0)
+        out[n] = g[axis[n]] - 2.0 * zeta[n] * math.sqrt(w2) * v[n] - w2 * d[n]
+    return out
+
+
+@njit(cache=True)
+def loads(m, d, v, zeta, lam, axis, pxe, g):
+    """(dF, dM, first moment sum m d e) of the oscillators under g_eff = g (module doc)."""
+    acc = accelerations(d, v, zeta, lam, axis, g)
+    dF, dM, first = np.zeros(3), np.zeros(3), np.zeros(3)
+    for n in range(d.shape[0]):
+        i = axis[n]
+        e = np.zeros(3)
+        e[i] = 1.0
+        exg = np.array([e[1] * g[2] - e[2] * g[1], e[2] * g[0] - e[0] * g[2], e[0] * g[1] - e[1] * g[0]])
+        dF[i] -= m[n] * acc[n]
+        dM += m[n] * d[n] * exg - m[n] * acc[n] * pxe[n]
+        first[i] += m[n] * d[n]
+    return dF, dM, first
