@@ -116,6 +116,11 @@ def _max_abs(arrays: dict, name: str) -> float | None:
     return float(np.max(np.abs(arrays[name]))) if name in arrays and len(arrays[name]) else None
 
 
+#: the mechanical analogue's max_surface_rise_ratio above which the summary warns: linear theory's
+#: free surface would then reach the roof or uncover the bottom (it is nonlinear well before that)
+RISE_LIMIT = 1.0
+
+
 def summarize(case: dict, arrays: dict, info: dict, events: dict, diagnostics: dict, status: dict) -> dict:
     """The summary.json dictionary (keys and types of ``SUMMARY``).
 
@@ -163,6 +168,11 @@ def summarize(case: dict, arrays: dict, info: dict, events: dict, diagnostics: d
         out["error"] = str(status["error"])
     if status.get("interrupted"):
         out["interrupted"] = True
+    rise = diagnostics.get("max_surface_rise_ratio")
+    if rise is not None and rise > RISE_LIMIT:
+        warnings.append(f"the mechanical analogue left its linear range: its linear free surface would rise {rise:.2g} "
+                        "times the ullage (or the liquid depth) at the wall, through the roof or the bottom; its slosh "
+                        "loads are not to be trusted there: use slosh.model = 'cfd', or baffles")
     if warnings:
         out["warnings"] = warnings
     out.update(_brake(arrays, info))

@@ -153,3 +153,17 @@ def test_from_scenario_default_tank():
     diag = model.diagnostics()
     assert diag["f_x1_hz"] == pytest.approx(0.124, abs=0.005)
     assert diag["f_y1_hz"] == pytest.approx(0.512, abs=0.005)
+
+
+def test_surface_rise_ratio_of_a_steady_tilt(box):
+    """Under a steady deceleration a the linear free surface tilts by a/g and rises (a/g) L/2 at
+    the end walls: the analogue's first moment (oscillators at their static deflection plus the
+    static correction) gives that over the depth, to the modal grid's accuracy."""
+    tank, modal = box
+    model = MechanicalModel(frozen_liquid(tank, DEPTH / H, RHO), modal, None, 3)
+    a = 0.5
+    loads = model.initialize(braking(a))
+    expected = (a / G) * (L / 2) / DEPTH
+    assert loads.extra["surface_rise_ratio"] == pytest.approx(expected, rel=2e-3)
+    model.ullage = 0.25  # a shallower ullage than depth bounds the ratio instead
+    assert model.initialize(braking(a)).extra["surface_rise_ratio"] == pytest.approx(2 * expected, rel=2e-3)

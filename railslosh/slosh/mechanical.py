@@ -56,7 +56,9 @@ class MechanicalModel(SloshModel):
 
     name = "mechanical"
     extra_outputs = {"d_*": ("m", "displacement of a sloshing mass from its rest position (d_xN: mode N along x, "
-                                  "d_yN: along y)")}
+                                  "d_yN: along y)"),
+                     "surface_rise_ratio": ("1", "linear theory's wall elevation of the free surface over the smaller "
+                                                 "of liquid depth and ullage (the analogue is linear while << 1)")}
     exchanges = True
 
     def __init__(
@@ -98,11 +100,36 @@ class MechanicalModel(SloshModel):
         self.pxe = np.cross(self.pos, self.e) if self.axis.size else np.zeros((0, 3))
         self.static_corr = corr  # kg m: residual first-moment per unit tilt, x and y
         self._extra_names = [f"d_{'xy'[a]}{i + 1}" for i, a in enumerate(self.axis)]
+        self._rise_scale = self._surface_rise_scale(modal)
+        self.ullage: float | None = None  # depth of the gas above the level, m (from_scenario sets it)
+        self.max_rise = 0.0
         self._underdamped = bool(np.all(self.zeta < 1.0) and np.all(self.lam > 0.0))
         self.d = np.zeros(self.m.size)
         self.v = np.zeros(self.m.size)
         self.t = 0.0
         self._last = rigid_loads(frozen, TankState.at_rest(modal.gravity))
+
+    @staticmethod
+    def _surface_rise_scale(modal: ModalResult) -> np.ndarray:
+        """Per direction (x, y): the wall elevation per unit first moment of the liquid, m/(kg m).
+        A free surface tilted by slope s has the first moment rho s I_S (I_S its second moment
+        about each liquid volume's mean) and rises s L/2 at the wall, L/2 = sqrt(3 I_S / A_S)
+        (exact for a rectangular surface of area A_S = W L, I_S = W L^3 / 12)."""
+        area = modal.extra.get("surface_area_m2", math.nan)
+        out = np.zeros(3)
+        for d, name in ((0, "longitudinal"), (1, "transverse")):
+            i_s = modal.surface_moment.get(name, 0.0)
+            if i_s > 0.0 and area > 0.0:
+                out[d] = math.sqrt(3.0 * i_s / area) / (modal.density * i_s)
+        return out
+
+    def surface_rise_ratio(self, first: np.ndarray) -> float:
+        """Linear theory's wall elevation of the free surface carrying the first moment ``first``
+        (kg m, the liquid's displacement from rest), over the smaller of the liquid depth and
+        the ullage: the analogue is linear only while this is well below 1."""
+        rise = float(np.max(np.abs(first) * self._rise_scale))
+        room = self.modal.depth_m if self.ullage is None else min(self.modal.depth_m, self.ullage)
+        return rise / room if room > 0.0 else math.inf
 
     # ------------------------------------------------------------------ construction
 
@@ -134,6 +161,7 @@ class MechanicalModel(SloshModel):
             res = float(hi[2] - lo[2]) / 25.0
         model = cls.from_config(tank, scenario.liquid, scenario.slosh, scenario.run.gravity, resolution=res)
         model.frozen = model.wagon_frozen = liquid_body(tank, model.frozen)
+        model.ullage = float(model.modal.level_z - tank.bounds()[0][2])  # z down: the level below the top
         return model
 
     # ------------------------------------------------------------------ dynamics
@@ -173,6 +201,7 @@ class MechanicalModel(SloshModel):
                 self._step(h, w2, self._forcing(s0), self._forcing(s1))
         self.t = motion.t0 + motion.dt
         self._last = self._loads(motion.end)
+        self.max_rise = max(self.max_rise, self._last.extra["surface_rise_ratio"])
         return self._last
 
     def _step(self, h: float, w2: np.ndarray, f0: np.ndarray, f1: np.ndarray) -> None:
@@ -223,16 +252,18 @@ class MechanicalModel(SloshModel):
         mass = self.frozen.mass
         centroid = self.frozen.centroid + first / mass if mass > 0 else base.centroid
         extra = dict(zip(self._extra_names, self.d.tolist(), strict=True))
+        extra["surface_rise_ratio"] = self.surface_rise_ratio(first)
         return Loads(force, moment, centroid, extra)
 
     # ------------------------------------------------------------------ bookkeeping
 
     def checkpoint(self) -> Any:
-        return (self.t, self.d.copy(), self.v.copy())
+        return (self.t, self.d.copy(), self.v.copy(), self.max_rise)
 
     def restore(self, saved: Any) -> None:
-        self.t, d, v = saved
-        self.d, self.v = d.copy(), v.copy()
+        self.t, d, v = saved[:3]
+        self.d, self.v = np.array(d, float), np.array(v, float)
+        self.max_rise = float(saved[3]) if len(saved) > 3 else 0.0
 
     def diagnostics(self) -> dict[str, float]:
         out: dict[str, float] = {}
@@ -243,4 +274,5 @@ class MechanicalModel(SloshModel):
             out[f"f_{key}_hz"] = math.sqrt(lam * self.modal.gravity) / (2 * math.pi)
             out[f"m_{key}_kg"] = float(m)
             out[f"zeta_{key}"] = float(z)
+        out["max_surface_rise_ratio"] = self.max_rise
         return out

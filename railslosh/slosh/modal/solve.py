@@ -227,6 +227,7 @@ def compute_modes(
     found_modes: dict[str, list[Mode]] = {"longitudinal": [], "transverse": []}
     unknowns = 0
     surface_moment: dict[str, float] = {}
+    surface_area = float("nan")
     for name in directions:
         d = _AXES[name]
         half = ("sym" if d == 0 else "anti") if symmetry else None
@@ -240,6 +241,7 @@ def compute_modes(
         # tilt separately; a half grid's antisymmetric volumes (pinned) keep y itself
         bc = op.deflate(b)
         surface_moment[name] = grid.weight * op.dot(bc, bc)
+        surface_area = grid.weight * float(grid.msurf.sum())
         found_modes[name] = [
             _mode(grid, op, lam, phi, ok, b, d, density, gravity, float(hi_t[2]))
             for lam, phi, ok in found
@@ -258,7 +260,7 @@ def compute_modes(
         grid_shape=cells,
         unknowns=unknowns,
         surface_moment=surface_moment,
-        extra={"symmetry_half_grid": float(bool(symmetry))},
+        extra={"symmetry_half_grid": float(bool(symmetry)), "surface_area_m2": surface_area},
     )
 
 
