@@ -20,13 +20,16 @@ import json
 from pathlib import Path
 from typing import Any
 
+from .summary import RISE_LIMIT  # beyond it a point is drawn hollow (the analogue's linear range left)
+
 #: the RID/ADR band in which an undivided shell may not be filled (fractions of capacity)
 RID_BAND = (0.2, 0.8)
 #: fewer swept fills than this and the sweep is no fill map
 MIN_FILLS = 3
 COLUMNS = ("group", "fill [%]", "RID/ADR (undivided shell)", "stopping distance [m]",
            "max wheel unloading [1]", "max coupler compression [kN]", "at coupling",
-           "max coupler tension [kN]", "complete")
+           "max coupler tension [kN]", "surface rise [1]", "complete")
+
 #: (summary key, panel label, scale) of the figure's panels, top to bottom
 PANELS = (("max_coupler_compression_N", "peak in-train compression [kN]", 1e-3),
           ("max_wheel_unloading_ratio", "peak wheel unloading (P0 - P)/P0 [1]", 1.0),
@@ -81,14 +84,14 @@ def rows(sw: Any) -> list[list[Any]]:
             out.append([label, 100.0 * c.fill, rule(c.fill), value(s, "stopping_distance"),
                         s.get("max_wheel_unloading_ratio"), None if comp is None else comp * 1e-3,
                         s.get("max_coupler_compression_coupling"), None if ten is None else ten * 1e-3,
-                        s.get("complete")])
+                        s.get("max_surface_rise_ratio"), s.get("complete")])
     return out
 
 
 def figure(sw: Any, path: Path, plt: Any) -> Path | None:
     """The map: a panel per quantity present in the summaries, against fill, one line per group,
-    the RID/ADR band shaded (incomplete runs left out: the table lists them); None when no
-    panel has data."""
+    the RID/ADR band shaded (incomplete runs left out: the table lists them; a run whose
+    mechanical analogue left its linear range drawn hollow); None when no panel has data."""
     gs = groups(sw)
     panels = [p for p in PANELS if any(value(c.summary, p[0]) is not None for g in gs.values() for c in g)]
     if not panels:
@@ -98,10 +101,15 @@ def figure(sw: Any, path: Path, plt: Any) -> Path | None:
         ax.axvspan(100 * RID_BAND[0], 100 * RID_BAND[1], color="0.85", zorder=0,
                    label="RID/ADR 4.3.2.2.4: not allowed in an undivided shell")
         for label, cases in gs.items():
-            pts = [(100 * c.fill, value(c.summary, key)) for c in cases if c.summary.get("complete")]
-            pts = [(f, v * scale) for f, v in pts if v is not None]
-            if pts:
-                ax.plot(*zip(*pts, strict=True), "o-", ms=3, lw=1.2, label=label)
+            done = [c for c in cases if c.summary.get("complete") and value(c.summary, key) is not None]
+            if not done:
+                continue
+            line, = ax.plot([100 * c.fill for c in done], [value(c.summary, key) * scale for c in done], "o-",
+                            ms=3, lw=1.2, label=label)
+            out = [c for c in done if (c.summary.get("max_surface_rise_ratio") or 0.0) > RISE_LIMIT]
+            if out:  # outside the mechanical analogue's linear range: hollow markers
+                ax.plot([100 * c.fill for c in out], [value(c.summary, key) * scale for c in out], "o", ms=6,
+                        mfc="white", mec=line.get_color(), zorder=3)
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=7)
