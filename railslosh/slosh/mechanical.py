@@ -101,6 +101,8 @@ class MechanicalModel(SloshModel):
         self.static_corr = corr  # kg m: residual first-moment per unit tilt, x and y
         self._extra_names = [f"d_{'xy'[a]}{i + 1}" for i, a in enumerate(self.axis)]
         self._rise_scale = self._surface_rise_scale(modal)
+        self._lam_max = float(np.max(self.lam)) if self.lam.size else 0.0
+        self._corrected = bool(np.any(corr))
         self.ullage: float | None = None  # depth of the gas above the level, m (from_scenario sets it)
         self.max_rise = 0.0
         self._underdamped = bool(np.all(self.zeta < 1.0) and np.all(self.lam > 0.0))
@@ -110,13 +112,13 @@ class MechanicalModel(SloshModel):
         self._last = rigid_loads(frozen, TankState.at_rest(modal.gravity))
 
     @staticmethod
-    def _surface_rise_scale(modal: ModalResult) -> np.ndarray:
+    def _surface_rise_scale(modal: ModalResult) -> list[float]:
         """Per direction (x, y): the wall elevation per unit first moment of the liquid, m/(kg m).
         A free surface tilted by slope s has the first moment rho s I_S (I_S its second moment
         about each liquid volume's mean) and rises s L/2 at the wall, L/2 = sqrt(3 I_S / A_S)
         (exact for a rectangular surface of area A_S = W L, I_S = W L^3 / 12)."""
         area = modal.extra.get("surface_area_m2", math.nan)
-        out = np.zeros(3)
+        out = [0.0, 0.0]
         for d, name in ((0, "longitudinal"), (1, "transverse")):
             i_s = modal.surface_moment.get(name, 0.0)
             if i_s > 0.0 and area > 0.0:
@@ -127,7 +129,8 @@ class MechanicalModel(SloshModel):
         """Linear theory's wall elevation of the free surface carrying the first moment ``first``
         (kg m, the liquid's displacement from rest), over the smaller of the liquid depth and
         the ullage: the analogue is linear only while this is well below 1."""
-        rise = float(np.max(np.abs(first) * self._rise_scale))
+        fx, fy, _ = first.tolist()
+        rise = max(abs(fx) * self._rise_scale[0], abs(fy) * self._rise_scale[1])
         room = self.modal.depth_m if self.ullage is None else min(self.modal.depth_m, self.ullage)
         return rise / room if room > 0.0 else math.inf
 
@@ -184,7 +187,7 @@ class MechanicalModel(SloshModel):
 
     def advance(self, motion: TankMotion) -> Loads:
         if motion.dt > 0 and self.m.size:
-            w2max = float(np.max(self.lam)) * max(
+            w2max = self._lam_max * max(
                 float(motion.start.g_eff[2]), float(motion.end.g_eff[2]), 1e-12
             )
             nsub = max(1, math.ceil(motion.dt * math.sqrt(w2max) / (2 * math.pi) * 16))
@@ -244,7 +247,7 @@ class MechanicalModel(SloshModel):
         dF, dM, first = osc.loads(self.m, self.d, self.v, self.zeta, self.lam, self.axis, self.pxe, g)
         force, moment = base.force + dF, base.moment + dM
         gz = float(g[2])
-        if gz > 0 and np.any(self.static_corr):
+        if gz > 0 and self._corrected:
             res = self.static_corr * g / gz
             res[2] = 0.0
             moment += cross(res, g)
