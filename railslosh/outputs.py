@@ -84,6 +84,13 @@ OUTPUTS: dict[str, Output] = {
                                   "a rigid vehicle)"),
     "vehicle_slosh_moment": Output(("vehicle", "axis"), "N m", "slosh moment per vehicle",
                                    "moment of the liquid on each tank about its tank origin (tank frame)"),
+    "vehicle_g_eff": Output(("vehicle", "axis"), "m s-2", "effective gravity per vehicle",
+                            "effective gravity seen by each tank wagon's liquid, g_eff = g_b - a_O (tank frame; NaN: "
+                            "a rigid vehicle); output.motion_table writes it per wagon"),
+    "vehicle_omega": Output(("vehicle", "axis"), "rad s-1", "tank angular velocity per vehicle",
+                            "angular velocity of each tank wagon's tank (tank frame)"),
+    "vehicle_alpha": Output(("vehicle", "axis"), "rad s-2", "tank angular acceleration per vehicle",
+                            "angular acceleration of each tank wagon's tank (tank frame)"),
     "coupler_force": Output(("coupling",), "N", "coupler force",
                             "force of each coupling, positive in tension (it pulls the front vehicle back)"),
     "coupler_stroke": Output(("coupling",), "m", "coupler stroke",

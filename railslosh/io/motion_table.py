@@ -31,9 +31,17 @@ def write_motion_table(ds, path: str | Path, gravity: float) -> Path:
     ``alpha``) as a motion table, every value to 17 significant digits, so that a prescribed
     run of it sees the same kinematics at the rows as the run did. Written to a temporary
     name and renamed into place."""
+    return write_motion_rows(ds["time"].values, ds["g_eff"].values, ds["omega"].values, ds["alpha"].values,
+                             path, gravity)
+
+
+def write_motion_rows(time: np.ndarray, g_eff: np.ndarray, omega: np.ndarray, alpha: np.ndarray,
+                      path: str | Path, gravity: float) -> Path:
+    """The motion table of the tank kinematics at the times ``time`` (s): g_eff (m/s^2), omega
+    (rad/s), alpha (rad/s^2), each (len(time), 3) in tank axes; (ax, ay, az) = (0, 0, g) - g_eff."""
     path = Path(path)
-    a = -ds["g_eff"].values.copy()
+    a = -np.array(g_eff, float)
     a[:, 2] += gravity
-    rows = np.column_stack([ds["time"].values, a, ds["omega"].values, ds["alpha"].values]) + 0.0  # no "-0"
+    rows = np.column_stack([time, a, omega, alpha]) + 0.0  # no "-0"
     return atomic_write(path, lambda p: np.savetxt(p, rows, delimiter=", ", header=", ".join(MOTION_COLUMNS),
                                                    comments="", fmt="%.17g"))

@@ -28,7 +28,11 @@ def write_run(result, out: Path, figures: bool = True) -> list[Path]:
     atomic_text(paths[0], to_toml(result.scenario))
     atomic_write(paths[1], lambda p: write_netcdf(ds, p))
     atomic_write(paths[2], lambda p: write_csv(ds, p))
-    if result.scenario.output.motion_table:
+    if result.scenario.output.motion_table and "vehicle_g_eff" in ds:  # a train: per wagon, and the CFD study
+        from .oneway import write_oneway
+
+        paths += write_oneway(ds, result.scenario, out)
+    elif result.scenario.output.motion_table:
         from .motion_table import write_motion_table
 
         paths.append(write_motion_table(ds, out / "tank_motion.csv", result.scenario.run.gravity))
