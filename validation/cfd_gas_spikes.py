@@ -6,7 +6,7 @@ the number of bubbles (and those above the passive size), the largest gauge pres
 smallest live bubble, max |u| and the gas springs' time-step limit. Prints the steps of the
 eight largest |F_x| and the largest of each force (docs/cfd.md, "The air cushion").
 
-    python validation/cfd_gas_spikes.py [--cells 6000] [--end 3] [--fill 0.95]
+    python validation/cfd_gas_spikes.py [--cells 6000] [--end 3] [--fill 0.95] [--min-cells 4]
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from railslosh.scenario import scenario_from_dict
 from railslosh.slosh.base import TankMotion
 
 
-def history(cells: int, end: float, fill: float) -> tuple[np.ndarray, object]:
+def history(cells: int, end: float, fill: float, min_cells: float | None = None) -> tuple[np.ndarray, object]:
     """Rows (t, F/ma, wall/ma, mb/ma, bubbles, live, max |pg|, min live V, max |pg| live,
     max |u|, dt_max) per exchange step, and the model."""
     sc = scenario_from_dict({"liquid": {"fill": fill}, "slosh": {"model": "cfd", "cells": cells, "gas": "adiabatic"},
@@ -29,6 +29,8 @@ def history(cells: int, end: float, fill: float) -> tuple[np.ndarray, object]:
                              "motion": {"kind": "braking", "initial_speed": 5.0, "deceleration": 0.49,
                                         "ramp_time": 1.0}})
     m = build(sc)[1].slosh
+    if min_cells is not None:  # the passive size, in cell volumes (SolverSettings.gas_min_cells)
+        m.solver.bubbles.v_min = min_cells * m.solver.grid.cell_volume * m.solver.halves
     s, mo, dt = m.solver, Braking(5.0, 0.49), 0.01
     m.initialize(mo.state(0.0))
     ma = m.mass * 0.49
@@ -51,8 +53,9 @@ def main() -> None:
     ap.add_argument("--cells", type=int, default=6000)
     ap.add_argument("--end", type=float, default=3.0)
     ap.add_argument("--fill", type=float, default=0.95)
+    ap.add_argument("--min-cells", type=float, default=None, help="passive size in cell volumes (default 4)")
     a = ap.parse_args()
-    h, m = history(a.cells, a.end, a.fill)
+    h, m = history(a.cells, a.end, a.fill, a.min_cells)
     print(f"grid {m.solver.grid.n}, passive below {m.solver.bubbles.v_min:.3f} m^3")
     print("t s     F/ma   wall/ma    mb/ma  bubbles  live  max|pg| Pa  min V live  max|pg| live  max|u|   dt_max")
     for r in h[np.sort(np.argsort(-np.abs(h[:, 1]))[:8])]:

@@ -17,18 +17,21 @@ Identity over time: a bubble whose cells all come from one bubble of the last su
 which went on into no other, keeps its K. A split gives each part the parent's pressure, a
 merge the mean of the parents' pressures weighted by the gas volume each brings (its volume
 shared among its children by the cell overlap): p = sum p_i V_i / sum V_i keeps the gas's
-energy sum p_i V_i / (gamma - 1) (K from that pressure and the new volume; weighted by the
-overlapping cells instead, as before, a compressed pocket counted for more gas than it held,
-and each re-merge ratcheted the ullage up, to +12 kPa after 9 s at 95 %). A region with no
-parent (liquid cells that turned gas, away from the gas) holds gas that was stranded in
-partly filled cells, which the volumes count in the largest bubble; it starts at that
-bubble's pressure (with the liquid's pressure there, as before, a pocket born under a roof
-impact started at the impact's 18-31 kPa gauge, held it while passive and then expanded in
-one step: 55 m_f a at 95 %, 6,000 cells, 2.9 s). Bubbles smaller than ``v_min`` keep their
-pressure (passive: a pocket collapsing to a cell is not driven to an infinite pressure). Gas
-in partly filled cells that touch no gas cell (inside the liquid after a breaking wave) is
-counted in the largest bubble, so that the bubbles hold the tank's gas volume. The time step
-is kept below the gas springs' limit (``dt_max``).
+energy sum p_i V_i / (gamma - 1) (K from that pressure and the new volume).
+
+The ullage's account: bubbles smaller than ``v_min`` (pockets of a few cells, numerical) and
+the gas in partly filled cells that touch no gas cell (inside the liquid after a breaking
+wave, counted in the largest bubble so that the bubbles hold the tank's gas volume) belong
+to the largest bubble, the ullage, and are at its pressure: the identity rules above see
+them as one bubble of their summed volume. A pocket that grows past ``v_min`` splits off
+that account at its pressure; one that shrinks below it merges back (energy mean); a region
+with no parent (liquid cells that turned gas away from any gas: stranded gas) comes out of
+it. So the gas amount sum p_i^(1/gamma) V_i (the mass of an isentropic gas) is kept while gas
+moves between the ullage and the small pockets. (Before, a small pocket held its own
+pressure and took its volume from the ullage without its gas: each pocket that opened
+compressed the ullage, which ratcheted up to +5 kPa by 6 s at 95 %, 6,000 cells, and fed
+pockets ringing at +-20 kPa: 4.50 m_f a; now 3.31, the void's 3.34.) The time step is kept
+below the gas springs' limit (``dt_max``).
 
 A single ullage in a closed tank keeps its volume (the liquid's is conserved to 1e-10), so
 its pressure stays p0 and the model is the void model there.
@@ -171,6 +174,8 @@ class Bubbles:
         self.started = False
         self.dt_max = np.inf  # the gas springs' time-step limit (see update)
         self.total = float(total)  # gas volume of the tank, m^3 (open volume - liquid volume)
+        self.member = np.zeros(1, bool)  # per label: in the ullage's account (the ullage, passive pockets)
+        self.ullage = 0  # label of the largest bubble
 
     def pressures(self) -> np.ndarray:
         """Absolute pressure of each bubble (index 0 unused), Pa."""
@@ -186,7 +191,7 @@ class Bubbles:
         Also sets ``dt_max``, the explicit gas springs' limit: a bubble of volume V and free
         surface A (cell faces) on a liquid layer of one cell (mass rho A h) has
         omega^2 = gamma p A / (rho V h); dt_max = 1 / omega over the bubbles that can change
-        their volume (all, when there are two or more above v_min)."""
+        their volume on their own (the live ones and the ullage, when there are two or more)."""
         self.prev, self.lab = self.lab, self.prev
         p_old = self.pressures()
         n = label_gas(cc, vol, *fr, self.lab, self.stack)
@@ -199,17 +204,20 @@ class Bubbles:
             # breaking wave) goes to the largest bubble, the ullage: the sum is the tank's gas
             V[1 + int(np.argmax(V[1:]))] += max(self.total - V[1:].sum(), 0.0)
         g = self.gamma
+        u = 1 + int(np.argmax(V[1:])) if n > 0 else 0
+        member = V < self.v_min  # passive: part of the ullage's account (module doc)
+        member[u] = True
+        member[0] = False
         if not self.started:
             p = np.full(n + 1, self.p0)
             self.started = True
-            K = p * V**g
         else:
-            K, p = self._inherit(n, V, p_old)
-        small = V < self.v_min
-        K[small] = p[small] * V[small] ** g  # passive: the pressure is held
-        self.K, self.V = K, V
+            p = self._inherit(n, V, p_old, member, u)
+        K = p * V**g
+        self.K, self.V, self.member, self.ullage = K, V, member, u
         p_abs = self.pressures()
-        live = ~small
+        live = ~member
+        live[u] = n > 0
         live[0] = False
         self.dt_max = np.inf
         if live.sum() >= 2:
@@ -220,44 +228,57 @@ class Bubbles:
         pb[0] = 0.0
         fill_gauge(self.lab, pb, self.pg)
 
-    def _inherit(self, n: int, V: np.ndarray, p_old: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """K and the parents' pressure for each new bubble from the overlaps with the last labels."""
+    def _inherit(self, n: int, V: np.ndarray, p_old: np.ndarray, member: np.ndarray, u: int) -> np.ndarray:
+        """The new bubbles' pressures from their parents: the overlaps of the new and the last
+        labels, the ullage and its passive members (``member``) taken as one account."""
         g = self.gamma
-        both = (self.lab > 0) & (self.prev > 0)
-        new, old = self.lab[both], self.prev[both]
         m = len(p_old)
+        u_old = self.ullage if 0 < self.ullage < m else 0
+        map_old = np.arange(m)
+        map_old[self.member[:m] if len(self.member) >= m else np.zeros(m, bool)] = u_old
+        map_new = np.arange(n + 1)
+        map_new[member] = u
+        V_old = np.bincount(map_old, weights=self.V, minlength=m)  # the account's volume at u_old
+        V_new = np.bincount(map_new, weights=V, minlength=n + 1)
+        K_old = p_old * V_old**g
+        both = (self.lab > 0) & (self.prev > 0)
+        new, old = map_new[self.lab[both]], map_old[self.prev[both]]
         pairs, cnt = np.unique(new * m + old, return_counts=True)
         pn, po = pairs // m, pairs % m
         parents = np.bincount(pn, minlength=n + 1)
         children = np.bincount(po, minlength=m)
+        # no parent: gas that was stranded in partly filled cells, which the volumes count in
+        # the ullage's account; it comes out of that account at its pressure (a split of it)
+        orphan = (parents == 0) & (map_new == np.arange(n + 1))
+        orphan[0] = False
+        if orphan.any() and u_old > 0:
+            children[u_old] += int(orphan.sum())
         # a merge: the mean weighted by the gas volume each parent brings (its volume shared
         # among its children by the overlap), p = sum p_i V_i / sum V_i, the gas's energy
         share = cnt / np.bincount(po, weights=cnt, minlength=m)[po]
-        vw = share * self.V[po]
+        vw = share * V_old[po]
         w = np.bincount(pn, weights=vw, minlength=n + 1)
         pw = np.bincount(pn, weights=vw * p_old[po], minlength=n + 1)
         p = np.where(w > 0, pw / np.maximum(w, 1e-300), self.p0)
-        # no parent: gas that was stranded in partly filled cells, which the volumes count in
-        # the largest bubble; it takes that bubble's pressure
-        orphan = parents == 0
-        if orphan[1:].any() and m > 1:
-            p = np.where(orphan, p_old[1 + int(np.argmax(self.V[1:]))], p)
-        K = p * V**g
+        if u_old > 0:
+            p[orphan] = p_old[u_old]
         # one parent that went on into this bubble only: the same gas, keep its K
         single = (parents[pn] == 1) & (children[po] == 1)
-        K[pn[single]] = self.K[po[single]]
+        p[pn[single]] = K_old[po[single]] / np.maximum(V_new[pn[single]], 1e-300) ** g
         p[0] = self.p0
-        K[0] = 0.0
-        return K, p
+        return p[map_new]
 
     def checkpoint(self) -> dict:
         """A copy of the state."""
-        return {"lab": self.lab.copy(), "K": self.K.copy(), "V": self.V.copy(), "started": self.started}
+        return {"lab": self.lab.copy(), "K": self.K.copy(), "V": self.V.copy(), "started": self.started,
+                "member": self.member.copy(), "ullage": self.ullage}
 
     def restore(self, saved: dict) -> None:
         """Back to :meth:`checkpoint`."""
         self.lab[:] = saved["lab"]
         self.K, self.V, self.started = saved["K"].copy(), saved["V"].copy(), saved["started"]
+        self.member = saved.get("member", self.V < self.v_min).copy()
+        self.ullage = int(saved.get("ullage", 1 + int(np.argmax(self.V[1:])) if len(self.V) > 1 else 0))
         pb = self.pressures() - self.p0
         pb[0] = 0.0
         fill_gauge(self.lab, pb, self.pg)
