@@ -5,8 +5,11 @@ a(t) = -0.49 (1 - exp(-t / 1 s)) m/s^2 until the stop, 20 s, exchange step 0.01 
 fills and grids given. For each run: the largest |F_x| of a single exchange step in units of
 m_f a (m_f the liquid mass, a = 0.49 m/s^2; the issue's bound is 2), where and when, the
 bubbles at the end and the largest gauge pressure, and per fill the successive-grid change of
-that largest force (the issue's bound at 95 %: 10 % between the two finest). ``--figure``
-writes F_x(t) / (m_f a) of every run to a PNG (docs/figures/cfd_gas_95.png).
+that largest force (the issue's bound at 95 %: 10 % between the two finest). Three exchange-
+step forces: the reported one (the wall integral at the end of the step plus the blend's
+correction C, cfd/model.py), the step mean (the wall integral averaged over the step's
+sub-steps plus C: the step's impulse over dt) and the momentum balance. ``--figure`` writes
+F_x(t) / (m_f a) of every run to a PNG (docs/figures/cfd_gas_95.png).
 
     python validation/cfd_gas_cushion.py [--fill 0.95] [--cells 6000 15000 40000] [--end 20]
         [--gas void adiabatic] [--figure docs/figures/cfd_gas_95.png] [--save runs.npz]
@@ -17,9 +20,33 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
-from cfd_loads_balance import run
+from cfd_loads_balance import Braking, G
+
+from railslosh.build import build
+from railslosh.scenario import scenario_from_dict
+from railslosh.slosh.base import TankMotion
 
 A = 0.49
+
+
+def run(cells: int, fill: float, end: float, decel: float, gas: str) -> dict:
+    """One braking run: rows (t, reported F_x, step-mean F_x, balance F_x) and the model."""
+    sc = scenario_from_dict({
+        "tank": {"shape": "cylinder", "length": 12.5, "radius": 1.285},
+        "liquid": {"fill": fill, "density": 1000.0, "viscosity": 1e-3},
+        "slosh": {"model": "cfd", "cells": cells, "gas": gas},
+        "run": {"mode": "prescribed", "end_time": end, "exchange_step": 0.01, "gravity": G},
+        "motion": {"kind": "braking", "initial_speed": 5.0, "deceleration": decel, "ramp_time": 1.0},
+    })
+    model = build(sc)[1].slosh
+    mo, dt, rows = Braking(5.0, decel), 0.01, []
+    model.initialize(mo.state(0.0))
+    for i in range(int(round(end / dt))):
+        t0, t1 = i * dt, (i + 1) * dt
+        ld = model.advance(TankMotion(t0, dt, mo.state(t0), mo.state(t1)))
+        e = ld.extra
+        rows.append((t1, ld.force[0], ld.force[0] - e["wall_force_x"] + e["mean_force_x"], e["mb_force_x"]))
+    return {"h": np.array(rows), "model": model}
 
 
 def main() -> None:
@@ -40,7 +67,8 @@ def main() -> None:
                     continue
                 f, g, c = key.split("_")
                 hist[(float(f), g, int(c))] = (z[key], float(z[key + "_ma"]) if key + "_ma" in z.files else np.nan)
-    print("fill  gas        target   cells   max|F_x|/(m a)  at t s   peak/void  bubbles  gauge max Pa  drift")
+    print("fill  gas        target   cells   max|F_x|/(m a)  at t s   peak/void  step mean  balance  bubbles"
+          "  gauge max Pa  drift")
     for fill in a.fill:
         for gas in a.gas:
             for cells in a.cells:
@@ -55,11 +83,13 @@ def main() -> None:
                 base = hist.get((fill, "void", cells))
                 rel = np.abs(h[:, 1]).max() / np.abs(base[0][:, 1]).max() - 1 if base is not None else 0.0
                 print(f"{fill:4.0%}  {gas:9s} {cells:7d} {d['cells']:7.0f}   {abs(h[k, 1]) / ma:8.3f}      "
-                      f"{h[k, 0]:6.2f}   {rel:+7.2%}   {d['gas_bubbles']:5.0f}   {d['gas_gauge_max']:10.1f}"
+                      f"{h[k, 0]:6.2f}   {rel:+7.2%}   {np.abs(h[:, 2]).max() / ma:7.3f}  "
+                      f"{np.abs(h[:, 3]).max() / ma:7.3f}   {d['gas_bubbles']:5.0f}   {d['gas_gauge_max']:10.1f}"
                       f"  {d['liquid_volume_drift_rel']:+.1e}", flush=True)
-            peaks = [np.abs(hist[(fill, gas, c)][0][:, 1]).max() for c in a.cells if (fill, gas, c) in hist]
-            ch = ", ".join(f"{p1 / p0 - 1:+.1%}" for p0, p1 in zip(peaks[:-1], peaks[1:], strict=True))
-            print(f"      {gas}: largest exchange-step |F_x|, successive grids: {ch}")
+            for q, what in ((1, "reported"), (2, "step mean")):
+                peaks = [np.abs(hist[(fill, gas, c)][0][:, q]).max() for c in a.cells if (fill, gas, c) in hist]
+                ch = ", ".join(f"{p1 / p0 - 1:+.1%}" for p0, p1 in zip(peaks[:-1], peaks[1:], strict=True))
+                print(f"      {gas}: largest exchange-step |F_x| ({what}), successive grids: {ch}")
     if a.save:
         data = {f"{f}_{g}_{c}": v[0] for (f, g, c), v in hist.items()}
         data.update({f"{f}_{g}_{c}_ma": np.array(v[1]) for (f, g, c), v in hist.items()})

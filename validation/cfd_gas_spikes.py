@@ -7,6 +7,7 @@ smallest live bubble, max |u| and the gas springs' time-step limit. Prints the s
 eight largest |F_x| and the largest of each force (docs/cfd.md, "The air cushion").
 
     python validation/cfd_gas_spikes.py [--cells 6000] [--end 3] [--fill 0.95] [--min-cells 4]
+        [--window 5.5 5.7]
 """
 
 from __future__ import annotations
@@ -21,9 +22,11 @@ from railslosh.scenario import scenario_from_dict
 from railslosh.slosh.base import TankMotion
 
 
-def history(cells: int, end: float, fill: float, min_cells: float | None = None) -> tuple[np.ndarray, object]:
+def history(cells: int, end: float, fill: float, min_cells: float | None = None,
+            window: tuple[float, float] | None = None) -> tuple[np.ndarray, object]:
     """Rows (t, F/ma, wall/ma, mb/ma, bubbles, live, max |pg|, min live V, max |pg| live,
-    max |u|, dt_max) per exchange step, and the model."""
+    max |u|, dt_max) per exchange step, and the model; inside ``window`` (t0, t1) each step's
+    forces and every bubble's volume (m^3) and gauge pressure (Pa) are printed."""
     sc = scenario_from_dict({"liquid": {"fill": fill}, "slosh": {"model": "cfd", "cells": cells, "gas": "adiabatic"},
                              "run": {"mode": "prescribed", "end_time": end, "exchange_step": 0.01},
                              "motion": {"kind": "braking", "initial_speed": 5.0, "deceleration": 0.49,
@@ -42,6 +45,10 @@ def history(cells: int, end: float, fill: float, min_cells: float | None = None)
         p, V = b.pressures()[1:] - b.p0, b.V[1:]
         live = V >= b.v_min
         e = ld.extra
+        if window is not None and window[0] <= t0 + dt <= window[1]:
+            print(f"t {t0 + dt:6.2f}  F/ma {ld.force[0] / ma:6.2f} wall {e['wall_force_x'] / ma:6.2f} "
+                  f"mb {e['mb_force_x'] / ma:6.2f}  V " + " ".join(f"{v:.3f}" for v in V) + "  pg "
+                  + " ".join(f"{q:.0f}" for q in p) + f"  max|u| {s.speeds().max():.2f}", flush=True)
         rows.append((t0 + dt, ld.force[0] / ma, e["wall_force_x"] / ma, e["mb_force_x"] / ma, len(V), live.sum(),
                      np.abs(p).max() if len(p) else 0.0, V[live].min() if live.any() else 0.0,
                      np.abs(p[live]).max() if live.sum() > 1 else 0.0, s.speeds().max(), b.dt_max))
@@ -54,8 +61,9 @@ def main() -> None:
     ap.add_argument("--end", type=float, default=3.0)
     ap.add_argument("--fill", type=float, default=0.95)
     ap.add_argument("--min-cells", type=float, default=None, help="passive size in cell volumes (default 4)")
+    ap.add_argument("--window", type=float, nargs=2, default=None, help="print every step between t0 and t1")
     a = ap.parse_args()
-    h, m = history(a.cells, a.end, a.fill, a.min_cells)
+    h, m = history(a.cells, a.end, a.fill, a.min_cells, a.window)
     print(f"grid {m.solver.grid.n}, passive below {m.solver.bubbles.v_min:.3f} m^3")
     print("t s     F/ma   wall/ma    mb/ma  bubbles  live  max|pg| Pa  min V live  max|pg| live  max|u|   dt_max")
     for r in h[np.sort(np.argsort(-np.abs(h[:, 1]))[:8])]:
