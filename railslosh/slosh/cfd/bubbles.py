@@ -183,6 +183,11 @@ class Bubbles:
         p[1:] = self.K[1:] / np.maximum(self.V[1:], 1e-300) ** self.gamma
         return p
 
+    @property
+    def accounts(self) -> int:
+        """Number of distinct bubble pressures: the ullage's account and each live pocket."""
+        return int((~self.member[1:]).sum()) + (1 if self.ullage > 0 else 0)
+
     def update(self, f: np.ndarray, vol: np.ndarray, cc: np.ndarray, fr: tuple, scale: float, rho: float = 1000.0,
                h: float = 1.0) -> None:
         """Relabel after a new liquid mask cc and set the bubble pressures; ``scale`` turns cell

@@ -70,7 +70,7 @@ class SolverSettings:
     gas_pressure: float = 101325.0  # p0, Pa (absolute): the gas pressure at the start
     gas_gamma: float = 1.4  # p V^gamma = const (1: isothermal)
     gas_min_cells: float = 4.0  # bubbles below this many cell volumes keep their pressure
-    gas_theta_min: float = 0.05  # smallest interface distance with bubbles (a film between two would be kicked)
+    gas_theta_min: float = 0.05  # smallest interface distance with two bubble pressures (a film between is kicked)
     parallel_cells: int = 30000
 
 
@@ -256,7 +256,7 @@ class CFDSolver(SolverReadout):
             self.bubbles.total = self.open_volume - self.volume0
             self.bubbles.update(self.f, self.vol, self.liquid, self.fr, self.halves * self.grid.cell_volume,
                                 self.rho, float(self.h.min()))
-            several = len(self.bubbles.V) > 2  # two or more bubbles: pressure differences across films
+            several = self.bubbles.accounts > 1  # two or more pressures: differences across films
             self.poisson.theta_min = max(s.theta_min, s.gas_theta_min) if several else s.theta_min
         vof.reconstruct(self.f, self.vol, self.nrm, self.alpha)
         for d in range(3):
