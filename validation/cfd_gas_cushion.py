@@ -8,7 +8,8 @@ bubbles at the end and the largest gauge pressure, and per fill the successive-g
 that largest force (the issue's bound at 95 %: 10 % between the two finest). Three exchange-
 step forces: the reported one (the wall integral at the end of the step plus the blend's
 correction C, cfd/model.py), the step mean (the wall integral averaged over the step's
-sub-steps plus C: the step's impulse over dt) and the momentum balance. ``--figure`` writes
+sub-steps plus C: the step's impulse over dt) and the momentum balance; and the largest 0.1 s
+running mean of the reported force. ``--figure`` writes
 F_x(t) / (m_f a) of every run to a PNG (docs/figures/cfd_gas_95.png).
 
     python validation/cfd_gas_cushion.py [--fill 0.95] [--cells 6000 15000 40000] [--end 20]
@@ -27,6 +28,11 @@ from railslosh.scenario import scenario_from_dict
 from railslosh.slosh.base import TankMotion
 
 A = 0.49
+STATS = {  # the largest |F_x| of: a single step (reported, step mean), the 0.1 s running mean
+    "reported": lambda h: np.abs(h[:, 1]).max(),
+    "step mean": lambda h: np.abs(h[:, 2]).max(),
+    "0.1 s mean": lambda h: np.abs(np.convolve(h[:, 1], np.ones(10) / 10, "valid")).max(),
+}
 
 
 def run(cells: int, fill: float, end: float, decel: float, gas: str) -> dict:
@@ -86,10 +92,12 @@ def main() -> None:
                       f"{h[k, 0]:6.2f}   {rel:+7.2%}   {np.abs(h[:, 2]).max() / ma:7.3f}  "
                       f"{np.abs(h[:, 3]).max() / ma:7.3f}   {d['gas_bubbles']:5.0f}   {d['gas_gauge_max']:10.1f}"
                       f"  {d['liquid_volume_drift_rel']:+.1e}", flush=True)
-            for q, what in ((1, "reported"), (2, "step mean")):
-                peaks = [np.abs(hist[(fill, gas, c)][0][:, q]).max() for c in a.cells if (fill, gas, c) in hist]
+            for what, stat in STATS.items():
+                runs = [hist[(fill, gas, c)] for c in a.cells if (fill, gas, c) in hist]
+                peaks = [stat(h) / ma for h, ma in runs]
                 ch = ", ".join(f"{p1 / p0 - 1:+.1%}" for p0, p1 in zip(peaks[:-1], peaks[1:], strict=True))
-                print(f"      {gas}: largest exchange-step |F_x| ({what}), successive grids: {ch}")
+                print(f"      {gas}: largest |F_x| / (m a), {what}: " + " / ".join(f"{q:.2f}" for q in peaks)
+                      + f"; successive grids: {ch}")
     if a.save:
         data = {f"{f}_{g}_{c}": v[0] for (f, g, c), v in hist.items()}
         data.update({f"{f}_{g}_{c}_ma": np.array(v[1]) for (f, g, c), v in hist.items()})
