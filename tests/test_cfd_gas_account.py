@@ -85,3 +85,33 @@ def test_merge_keeps_the_gas_energy() -> None:
     _update(b, [(i, 0) for i in range(1, 11)])  # one region of V_1 + V_2
     assert len(b.V) == 2 and b.V[1] == V1 + V2
     assert abs(b.pressures()[1] * b.V[1] / (p1 * V1 + p2 * V2) - 1) < 1e-12
+
+
+def test_passive_pockets_leave_the_void_model() -> None:
+    """95 % fill, braking (0.49 m/s^2, 1 s ramp), 1,500 cells, 3 s: waves under the roof cut
+    pockets off the ullage, all below the passive size, so every gas region is at the
+    ullage's pressure, which stays p0 (the tank's gas keeps its volume): the loads are the
+    void model's. (Before the ullage's account a pocket held its own pressure and the ullage
+    was compressed by each pocket's volume.)"""
+    from railslosh.build import build
+    from railslosh.scenario import scenario_from_dict
+    from railslosh.slosh.base import TankMotion, TankState
+
+    def state(t: float) -> TankState:
+        return TankState(np.array([0.49 * (1 - np.exp(-t)), 0.0, 9.81]), np.zeros(3), np.zeros(3))
+
+    out, most = {}, 0
+    for gas in ("void", "adiabatic"):
+        m = build(scenario_from_dict({"slosh": {"model": "cfd", "cells": 1500, "gas": gas},
+                                      "liquid": {"fill": 0.95}}))[1].slosh
+        m.initialize(state(0.0))
+        f = []
+        for i in range(300):
+            f.append(m.advance(TankMotion(0.01 * i, 0.01, state(0.01 * i), state(0.01 * (i + 1)))).force.copy())
+            if gas == "adiabatic":
+                assert m.solver.bubbles.accounts == 1
+                most = max(most, len(m.solver.bubbles.V) - 1)
+        out[gas] = np.array(f)
+    assert most >= 2  # pockets were cut off
+    peak = np.abs(out["void"][:, 0]).max()
+    assert np.abs(out["adiabatic"] - out["void"]).max() < 1e-6 * peak
