@@ -282,8 +282,13 @@ class Bubbles:
         """Back to :meth:`checkpoint`."""
         self.lab[:] = saved["lab"]
         self.K, self.V, self.started = saved["K"].copy(), saved["V"].copy(), saved["started"]
-        self.member = saved.get("member", self.V < self.v_min).copy()
         self.ullage = int(saved.get("ullage", 1 + int(np.argmax(self.V[1:])) if len(self.V) > 1 else 0))
+        if "member" in saved:
+            self.member = saved["member"].copy()
+        else:  # a checkpoint from before the ullage's account
+            self.member = self.V < self.v_min
+            self.member[self.ullage] = self.ullage > 0
+            self.member[0] = False
         pb = self.pressures() - self.p0
         pb[0] = 0.0
         fill_gauge(self.lab, pb, self.pg)
