@@ -31,10 +31,12 @@ from scipy import sparse
 from scipy.sparse.linalg import splu
 
 from . import coupling as cpl
+from . import train_exchange as tx
 from .errors import NumericalError, ScenarioError
 from .integrators import Event, Stepper
 from .model import RunSettings
-from .slosh.base import Loads, SloshModel, TankMotion, TankState, rigid_loads
+from .slosh.base import Loads, SloshModel, TankMotion, TankState
+from .train.blocksolve import BlockPattern
 from .wagon import brake as brk
 from .wagon import kernels
 from .wagon import layout as L
@@ -64,6 +66,28 @@ class RigidUnit:
     length: float
     brake_force: float | None
     application_time: float
+
+
+def _ros23_blocks(fun, model):
+    """The ode23s step of ``integrators._ros23_numpy`` with the block-tridiagonal solve of
+    I - h d J (``train.blocksolve``; the same linear algebra as a dense LU, to round-off)."""
+    d = 1.0 / (2.0 + math.sqrt(2.0))
+    e32 = 6.0 + math.sqrt(2.0)
+
+    def step(t, y, f0, h):
+        pattern, values = model.jac_blocks(t, y)
+        dt = 1e-7 * max(1.0, abs(t))
+        T = (fun(t + dt, y) - f0) / dt
+        fac = pattern.factor(values, -h * d)
+        k1 = pattern.solve(fac, f0 + h * d * T)
+        f1 = fun(t + 0.5 * h, y + 0.5 * h * k1)
+        k2 = pattern.solve(fac, f1 - k1) + k1
+        y_new = y + h * k2
+        f2 = fun(t + h, y_new)
+        k3 = pattern.solve(fac, f2 - e32 * (k2 - f1) - 2.0 * (k1 - f0) + h * d * T)
+        return y_new, f2, (h / 6.0) * (k1 - 2.0 * k2 + k3)
+
+    return step
 
 
 def _ros23_sparse(fun, jac):
@@ -111,6 +135,7 @@ class _Wagon:
 
     def __init__(self, unit: TankWagonUnit, contact, run: RunSettings, track, buffer_z: float) -> None:
         self.unit, self.slosh, self.run = unit, unit.slosh, run
+        self._lazy = None
         p, g = unit.wagon, run.gravity
         self.grade = 0.0 if track is None else track.angle
         fr = self.slosh.wagon_frozen
@@ -131,7 +156,23 @@ class _Wagon:
         self.u0 = float(a @ self.q_eq)
         self.refresh()
         mass = w.total_mass * g
-        self.guard = cpl.Coupler("remainder", 1, 1.0, mass, 10.0 * mass, 10.0 * mass * unit.tank_length).guard
+        self.coupler = cpl.Coupler("remainder", 1, 1.0, mass, 10.0 * mass, 10.0 * mass * unit.tank_length)
+        self.guard = self.coupler.guard
+
+    @property
+    def loads(self) -> Loads:
+        """The liquid's loads at the last exchange (built on demand from a batched exchange)."""
+        if self._lazy is not None:
+            self._loads, self._lazy = self._lazy[0].loads(*self._lazy[1:]), None
+        return self._loads
+
+    @loads.setter
+    def loads(self, value: Loads) -> None:
+        self._loads, self._lazy = value, None
+
+    def load_vectors(self) -> tuple[np.ndarray, np.ndarray]:
+        """Force and moment (3,) of ``loads``, without building it."""
+        return (self._lazy[2], self._lazy[3]) if self._lazy is not None else (self._loads.force, self._loads.moment)
 
     def refresh(self) -> None:
         """Cache the kernels' arguments (after the load ramp changed)."""
@@ -214,7 +255,7 @@ class TrainModel:
         self.size = size + self.ns * (self.n - 1)
         self.f_rigid = self._rigid_brakes()
         self._stack()
-        self._pattern = None
+        self._pattern = self._blocks = None
         grid = np.meshgrid(N + np.arange(N), np.arange(2 * N), indexing="ij")
         self._blk_rows, self._blk_cols = grid[0].ravel(), grid[1].ravel()
         self._gradients()
@@ -228,10 +269,11 @@ class TrainModel:
         scheme = run.integrator
         if scheme == "rk4":
             raise ScenarioError("run.integrator", scheme, "a train needs an implicit integrator: 'ros23' or 'radau'")
-        kernel = _ros23_sparse(self.rhs, self.jac) if scheme == "ros23" else None
+        kernel = _ros23_blocks(self.rhs, self) if scheme == "ros23" else None
         self.stepper = Stepper(scheme, self.rhs, self.jac, 0.0, self.y0, run.rtol, atol, step_kernel=kernel,
                                events=(stop,), max_steps=200000)
         self.i_v, self.stopped_at_start = i_v, run.initial_speed <= run.stop_speed
+        self._setup_batch()
         self._states = self._tank_states(0.0, self.y0)
 
     # ------------------------------------------------------------------ set-up
@@ -351,6 +393,18 @@ class TrainModel:
         data = np.bincount(inv, weights=np.concatenate(vals), minlength=nnz)
         return sparse.csc_matrix((data, indices, indptr), shape=(self.size, self.size))
 
+    def jac_blocks(self, t: float, y: np.ndarray) -> tuple[BlockPattern, np.ndarray]:
+        """The Jacobian as its block-tridiagonal pattern (blocks: vehicle k with the states of
+        coupling k; fixed at the first call) and the values on it."""
+        rows, cols, vals = self._jac_entries(t, y)
+        if self._blocks is None:
+            nc = self.n - 1
+            blocks = [np.concatenate((o + np.arange(2 if w is None else 2 * N),
+                                      self.iz + np.arange(self.ns) * nc + k if k < nc else np.zeros(0, int)))
+                      for k, (o, w) in enumerate(zip(self.off, self.wagons, strict=True))]
+            self._blocks = BlockPattern(blocks, np.concatenate(rows), np.concatenate(cols))
+        return self._blocks, np.concatenate(vals)
+
     def _jac_entries(self, t: float, y: np.ndarray) -> tuple[list, list, list]:
         """Rows, columns and values of the Jacobian's entries, always in the same order."""
         _, _, ev = self.couplings(y)
@@ -419,12 +473,51 @@ class TrainModel:
         return self._cpl
 
     # ------------------------------------------------------------------ exchange
+    def _setup_batch(self) -> None:
+        """Every wagon's pivot height, bogie arm and frozen liquid stacked; the batched exchange
+        (``train_exchange.MechanicalBatch``) where the exchanging wagons' slosh models allow it."""
+        ws = [self.wagons[i] for i in self.iw]
+        self._pz = np.array([w.unit.wagon.pivot_z for w in ws], float)
+        self._arm = np.array([w.unit.wagon.bogie_arm for w in ws], float)
+        self._frozen = tx.MechanicalBatch._bodies([w.slosh.frozen for w in ws])
+        self._xk = np.array([k for k, w in enumerate(ws) if w.exchanging], int)
+        self._batch = None
+        xs = [ws[k] for k in self._xk]
+        if tx.batchable([w.slosh for w in xs], self.run.scheme):
+            self._batch = tx.MechanicalBatch([w.slosh for w in xs], self._pz[self._xk], self._arm[self._xk],
+                                             self.run.scheme == "naive")
+            self._fbound = np.array([w.coupler.force_bound for w in xs])
+            self._mbound = np.array([w.coupler.moment_bound for w in xs])
+
+    def _packed_states(self, t: float, y: np.ndarray, ydot: np.ndarray | None = None) -> np.ndarray:
+        """Every wagon's tank state packed (wagons, 9: g_eff, omega, alpha; ``train_exchange``)."""
+        ydot = self.rhs(t, y) if ydot is None else ydot
+        nw = len(self.iw)
+        return tx.tank_states(y[self._widx].reshape(nw, 2 * N), ydot[self._widx].reshape(nw, 2 * N),
+                              self.run.gravity, self.grade, self._pz, self._arm, L.THETA_B)
+
     def _tank_states(self, t: float, y: np.ndarray, everyone: bool = False,
-                     ydot: np.ndarray | None = None) -> list[TankState | None]:
-        """The tank state of each exchanging wagon (``everyone``: of every wagon; None: a rigid vehicle)."""
+                     ydot: np.ndarray | None = None) -> list[TankState | None] | np.ndarray:
+        """The tank state of each exchanging wagon (``everyone``: of every wagon; None: a rigid
+        vehicle); with the batched exchange the exchanging wagons' packed states."""
+        if self._batch is not None and not everyone:
+            return self._packed_states(t, y, ydot)[self._xk] if self.iw else np.zeros((0, 9))
         ydot = self.rhs(t, y) if ydot is None else ydot
         return [None if w is None or not (w.exchanging or everyone) else w.state(y[o:o + 2 * N], ydot[o:o + 2 * N])
                 for o, w in zip(self.off, self.wagons, strict=True)]
+
+    def _exchange_batch(self, t0: float, dt: float, start: np.ndarray, end: np.ndarray, y: np.ndarray) -> None:
+        """``_Wagon.exchange`` of every exchanging wagon in one call (``train_exchange``)."""
+        Y = y[self._widx].reshape(len(self.iw), 2 * N)[self._xk]
+        F, Mo, C, Q = self._batch.advance(t0, dt, start, end, Y[:, [L.THC, L.PHC]])
+        bad = ~(np.all(np.isfinite(F), axis=1) & np.all(np.isfinite(Mo), axis=1))
+        bad |= (np.max(np.abs(F), axis=1) > self._fbound) | (np.max(np.abs(Mo), axis=1) > self._mbound)
+        for j, k in enumerate(self._xk):
+            w = self.wagons[self.iw[k]]
+            if bad[j]:
+                w.guard(self._batch.loads(j, F[j], Mo[j], C[j]), t0 + dt)
+            w.ext_prev, w.ext = w.ext, Q[j]
+            w._lazy = (self._batch, j, F[j], Mo[j], C[j])
 
     @property
     def t(self) -> float:
@@ -447,6 +540,9 @@ class TrainModel:
         if not np.all(np.isfinite(y)):
             raise NumericalError("train state became NaN", t1, "lower run.exchange_step")
         start, self._states = self._states, self._tank_states(t1, y)
+        if self._batch is not None:
+            self._exchange_batch(t0, dt, start, self._states, y)
+            return
         for i, (o, w) in enumerate(zip(self.off, self.wagons, strict=True)):
             if w is not None and w.exchanging:
                 w.exchange(t0, dt, start[i], self._states[i], y[o:o + 2 * N])
@@ -489,12 +585,14 @@ class TrainModel:
         and coupling the train's outputs."""
         t, y = self.t, self.y
         ydot = self.rhs(t, y)
-        states = self._tank_states(t, y, everyone=True, ydot=ydot)
+        if self.iw:
+            Fr, Mr = tx.rigid_loads_all(self._packed_states(t, y, ydot), *self._frozen)
         s, _, ev = self.couplings(y)
         n = self.n
         x, v, a = np.empty(n), np.empty(n), np.empty(n)
         P = np.full((n, 8), np.nan)
         F, M = np.full((n, 3), np.nan), np.full((n, 3), np.nan)
+        kw = {i: k for k, i in enumerate(self.iw)}
         for i, (o, w) in enumerate(zip(self.off, self.wagons, strict=True)):
             k = 0 if w is None else L.X
             vi = 1 if w is None else N + L.X
@@ -502,8 +600,7 @@ class TrainModel:
             if w is None:
                 continue
             P[i] = w.w.wheel_loads(y[o:o + N])
-            loads = w.loads if w.exchanging else rigid_loads(w.slosh.frozen, states[i])
-            F[i], M[i] = loads.force, loads.moment
+            F[i], M[i] = w.load_vectors() if w.exchanging else (Fr[kw[i]], Mr[kw[i]])
         return {"x": float(x[0]), "v": float(v[0]), "a": float(a[0]), "vehicle_x": x, "vehicle_v": v,
                 "vehicle_a": a, "vehicle_wheel_load": P, "vehicle_slosh_force": F, "vehicle_slosh_moment": M,
                 "coupler_force": np.array(ev.force, float), "coupler_stroke": np.array(s, float)}
@@ -524,4 +621,6 @@ class TrainModel:
                 w.restore(cw)
         for k in range(len(self.iw)):
             self._restack(k)
+        if self._batch is not None:
+            self._batch.pull()
         self._states = self._tank_states(self.t, self.y)

@@ -255,3 +255,57 @@ def test_cli_restart_of_a_train_continues_bit_for_bit(tmp_path):
           xr.open_dataset(tmp_path / "c" / "timeseries.nc", engine="h5netcdf") as c):
         for name in ("vehicle_v", "coupler_force", "vehicle_wheel_load", "vehicle_slosh_force"):
             np.testing.assert_array_equal(a[name].values, c[name].values)
+
+
+@pytest.mark.parametrize("coupling", [{"kind": "linear"}, {"kind": "screw"}])
+def test_block_solve_matches_a_dense_solve(coupling):
+    """The block-tridiagonal elimination of I - h d J (train.blocksolve) against
+    numpy.linalg.solve of the assembled dense matrix, mid-run, with a rigid vehicle in the
+    train and coupling states (screw: two per coupling)."""
+    m = _train([{"kind": "tank_wagon"}, {"kind": "vehicle", "mass": 50000.0, "length": 15.0},
+                {"kind": "tank_wagon", "count": 2}], coupling=coupling, brake_propagation_speed=30.0)
+    for _ in range(20):
+        m.advance(0.02)
+    t, y = m.t, m.y.copy()
+    pattern, values = m.jac_blocks(t, y)
+    scale = -1e-3
+    A = np.eye(m.size) + scale * m.jac(t, y).toarray()
+    fac = pattern.factor(values, scale)
+    rng = np.random.default_rng(1)
+    for _ in range(3):
+        r = rng.standard_normal(m.size) * np.abs(m.rhs(t, y)).clip(1e-3)
+        x = pattern.solve(fac, r)
+        ref = np.linalg.solve(A, r)
+        assert np.max(np.abs(x - ref)) <= 1e-10 * np.max(np.abs(ref))
+
+
+def test_block_pattern_rejects_entries_beyond_the_neighbours():
+    from railslosh.train.blocksolve import BlockPattern
+
+    blocks = [np.array([0, 1]), np.array([2]), np.array([3, 4])]
+    with pytest.raises(ValueError, match="tridiagonal"):
+        BlockPattern(blocks, np.array([0]), np.array([4]))
+
+
+def test_batched_mechanical_exchange_matches_the_per_wagon_path():
+    """The batched liquid exchange (train_exchange) against the per-wagon path of
+    ``_Wagon.exchange`` (slosh.mechanical, coupling): the same state and loads to round-off."""
+    data = {"run": {"initial_speed": 10.0, "end_time": 1.0, **FAST}, "slosh": {"model": "mechanical"},
+            "brake": {"ramp_time": 0.2}, "train": {"vehicles": [{"kind": "tank_wagon", "count": 2}],
+                                                   "brake_propagation_speed": 30.0}}
+    sc = scenario_from_dict(data)
+    fast, ref = build(sc)[1], build(sc)[1]
+    assert fast._batch is not None
+    ref._batch = None
+    ref._states = ref._tank_states(0.0, ref.y0)
+    for _ in range(40):
+        fast.advance(0.01)
+        ref.advance(0.01)
+    assert np.max(np.abs(fast.y - ref.y) / (np.abs(ref.y) + 1e-3)) < 1e-8
+    a, b = fast.sample(), ref.sample()
+    for name in ("vehicle_slosh_force", "vehicle_slosh_moment", "coupler_force", "vehicle_wheel_load"):
+        np.testing.assert_allclose(a[name], b[name], rtol=1e-7, atol=1e-6 * np.max(np.abs(b[name])))
+    la, lb = fast.wagons[1].loads, ref.wagons[1].loads
+    assert la.extra.keys() == lb.extra.keys()
+    np.testing.assert_allclose(la.centroid, lb.centroid, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(fast.wagons[1].slosh.d, ref.wagons[1].slosh.d, rtol=1e-7, atol=1e-12)

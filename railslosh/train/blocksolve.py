@@ -1,0 +1,135 @@
+"""Direct solve of a block-tridiagonal system, the train's I - h d J (docs/train.md).
+
+The unknowns are grouped into blocks (a train: vehicle k and the states of coupling k, which
+joins vehicles k and k + 1), so that every matrix entry lies in a diagonal block D_k or in a
+neighbour's L_k (block row k, column k - 1) or U_k (row k, column k + 1). Block elimination
+(the block Thomas algorithm; Golub & Van Loan, Matrix Computations, 4th ed., sec. 4.5.1):
+
+    D'_0 = D_0,   D'_k = D_k - L_k X_{k-1},   X_k = D'_k^-1 U_k,
+    z_k = D'_k^-1 (r_k - L_k z_{k-1}),   x_k = z_k - X_k x_{k+1}   (k from the last back).
+
+A coupling reaches its neighbour only through a few columns (the buffer-point displacement
+and speed, the coupling's own states), so U_k and X_k have only a few non-zero columns
+(``ucols``): a step costs one dense LU of each diagonal block (partial pivoting) plus a few
+block solves, O(N) in the train length, with the pattern fixed once (``BlockPattern``).
+Blocks are padded to one size with identity rows.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ..wagon.kernels import lu_factor, lu_solve
+
+
+class BlockPattern:
+    """The fixed sparsity pattern of a block-tridiagonal matrix: ``blocks`` lists the global
+    indices of each block's unknowns (in order); ``rows``, ``cols`` the matrix entries (COO,
+    duplicates summed)."""
+
+    def __init__(self, blocks: list[np.ndarray], rows: np.ndarray, cols: np.ndarray) -> None:
+        nb, m = len(blocks), max(len(b) for b in blocks)
+        size = sum(len(b) for b in blocks)
+        blk, loc = np.full(size, -1), np.full(size, -1)
+        perm = np.full(nb * m, -1)
+        for k, b in enumerate(blocks):
+            blk[b], loc[b] = k, np.arange(len(b))
+            perm[k * m:k * m + len(b)] = b
+        if np.any(blk < 0):
+            raise ValueError("the blocks must cover every unknown once")
+        kr, kc = blk[rows], blk[cols]
+        if np.any(np.abs(kc - kr) > 1):
+            raise ValueError("the pattern is not block tridiagonal")
+        part = kc - kr + 1  # 0: L, 1: D, 2: U
+        self.nb, self.m, self.size = nb, m, size
+        self.index = ((part * nb + kr) * m + loc[rows]) * m + loc[cols]  # into the (3, nb, m, m) buffer
+        pad = np.flatnonzero(perm < 0)
+        self.diag = np.concatenate([(nb + k) * m * m + np.arange(len(b)) * (m + 1) for k, b in enumerate(blocks)])
+        self.pad_diag = (nb + pad // m) * m * m + (pad % m) * (m + 1)
+        self.perm, self.real = perm, perm >= 0
+        up = part == 2
+        cols_u = [np.unique(loc[cols[up & (kr == k)]]) for k in range(nb)]
+        self.nu = np.array([len(c) for c in cols_u])
+        self.ucols = np.zeros((nb, max(1, int(self.nu.max(initial=0)))), np.int64)
+        for k, c in enumerate(cols_u):
+            self.ucols[k, :len(c)] = c
+
+    def factor(self, values: np.ndarray, scale: float) -> tuple:
+        """The factors of I + scale * A, A with ``values`` on the pattern."""
+        buf = _assemble(self.index, values, scale, self.diag, self.pad_diag, 3 * self.nb * self.m * self.m)
+        A = buf.reshape(3, self.nb, self.m, self.m)
+        piv, X = _factor(A, self.ucols, self.nu)
+        return A, piv, X
+
+    def solve(self, fac: tuple, r: np.ndarray) -> np.ndarray:
+        """x of (I + scale A) x = r with the factors of ``factor``."""
+        b = np.zeros(self.nb * self.m)
+        b[self.real] = r[self.perm[self.real]]
+        A, piv, X = fac
+        z = _solve(A, piv, X, self.ucols, self.nu, b.reshape(self.nb, self.m))
+        x = np.empty(self.size)
+        x[self.perm[self.real]] = z.ravel()[self.real]
+        return x
+
+
+@njit(cache=True)
+def _assemble(index, values, scale, diag, pad_diag, n):
+    """The blocks' buffer of I + scale * A (duplicate entries summed)."""
+    buf = np.zeros(n)
+    for e in range(index.size):
+        buf[index[e]] += scale * values[e]
+    for e in range(diag.size):
+        buf[diag[e]] += 1.0
+    for e in range(pad_diag.size):
+        buf[pad_diag[e]] = 1.0
+    return buf
+
+
+@njit(cache=True)
+def _factor(A, ucols, nu):
+    """Block elimination in place: A[1, k] becomes the LU of D'_k; X_k = D'_k^-1 U_k on its
+    non-zero columns (module docstring)."""
+    nb, m = A.shape[1], A.shape[2]
+    piv = np.empty((nb, m), np.int64)
+    X = np.zeros((nb, m, m))
+    for k in range(nb):
+        D = A[1, k]
+        if k > 0:
+            Lk = A[0, k]
+            for q in range(nu[k - 1]):
+                c = ucols[k - 1, q]
+                for i in range(m):
+                    acc = 0.0
+                    for j in range(m):
+                        acc += Lk[i, j] * X[k - 1, j, c]
+                    D[i, c] -= acc
+        piv[k] = lu_factor(D)
+        for q in range(nu[k]):
+            c = ucols[k, q]
+            X[k, :, c] = lu_solve(D, piv[k], np.ascontiguousarray(A[2, k, :, c]))
+    return piv, X
+
+
+@njit(cache=True)
+def _solve(A, piv, X, ucols, nu, b):
+    """Forward elimination and back substitution with the factors of ``_factor``."""
+    nb, m = b.shape
+    z = np.empty((nb, m))
+    for k in range(nb):
+        r = b[k].copy()
+        if k > 0:
+            Lk = A[0, k]
+            for i in range(m):
+                acc = 0.0
+                for j in range(m):
+                    acc += Lk[i, j] * z[k - 1, j]
+                r[i] -= acc
+        z[k] = lu_solve(A[1, k], piv[k], r)
+    for k in range(nb - 2, -1, -1):
+        for q in range(nu[k]):
+            c = ucols[k, q]
+            xc = z[k + 1, c]
+            for i in range(m):
+                z[k, i] -= X[k, i, c] * xc
+    return z

@@ -1,0 +1,252 @@
+"""The liquid exchange of a train's mechanical-slosh wagons, all wagons in one Numba call.
+
+The same arithmetic, wagon by wagon, as the per-wagon path of ``train_model._Wagon.exchange``:
+``coupling.tank_state_from_wagon`` (tank-frame kinematics), ``MechanicalModel.advance`` (the
+exact damped-oscillator sub-steps with the forcing linear in time, omega frozen at each
+sub-step's midpoint, docs/slosh-models.md), ``MechanicalModel._loads`` (frozen liquid plus
+oscillators plus the static correction), ``SloshModel.remainder`` and
+``coupling.generalized_from_tank_loads``. A tank state is packed as 9 numbers
+(g_eff, omega, alpha; tank frame). Used where every exchanging wagon carries a
+``MechanicalModel`` with under-damped modes (zeta < 1; the over-damped ``expm`` branch stays
+in the per-wagon path).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .slosh.base import Loads
+from .slosh.mechanical import MechanicalModel
+from .wagon import layout as L
+
+N = L.N_DOF
+_THB = L.THETA_B
+_X, _ZC, _THC, _PHC = L.X, L.ZC, L.THC, L.PHC
+
+
+@njit(cache=True)
+def _rot(th, ph):
+    """R = R_y(th) R_x(ph) (``coupling.rotation``)."""
+    ct, st, cp, sp = math.cos(th), math.sin(th), math.cos(ph), math.sin(ph)
+    R = np.empty((3, 3))
+    R[0, 0], R[0, 1], R[0, 2] = ct, st * sp, st * cp
+    R[1, 0], R[1, 1], R[1, 2] = 0.0, cp, -sp
+    R[2, 0], R[2, 1], R[2, 2] = -st, ct * sp, ct * cp
+    return R
+
+
+@njit(cache=True)
+def tank_states(Y, D, gravity, grade, pivot_z, arm, thb):
+    """Packed tank states (wagons, 9) of wagon states Y and derivatives D (wagons, 44)
+    (``coupling.tank_state_from_wagon``)."""
+    n = Y.shape[1] // 2
+    out = np.empty((Y.shape[0], 9))
+    gt = np.array([-gravity * math.sin(grade), 0.0, gravity * math.cos(grade)])
+    for i in range(Y.shape[0]):
+        th, ph = Y[i, _THC], Y[i, _PHC]
+        acc = D[i, n:]
+        R = _rot(th, ph)
+        thb_dd = acc[thb[0]] + acc[thb[1]]
+        aw = np.array([acc[_X] - pivot_z[i] * acc[_THC] - 0.5 * arm[i] * thb_dd, pivot_z[i] * acc[_PHC], acc[_ZC]])
+        r = gt - aw
+        for k in range(3):
+            out[i, k] = R[0, k] * r[0] + R[1, k] * r[1] + R[2, k] * r[2]
+        thd, phd = Y[i, n + _THC], Y[i, n + _PHC]
+        c, s = math.cos(ph), math.sin(ph)
+        out[i, 3], out[i, 4], out[i, 5] = phd, thd * c, -thd * s
+        out[i, 6], out[i, 7], out[i, 8] = acc[_PHC], acc[_THC] * c - thd * phd * s, -acc[_THC] * s - thd * phd * c
+    return out
+
+
+@njit(cache=True)
+def _cross(a, b):
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+@njit(cache=True)
+def _mv(A, x):
+    """A x for a 3 x 3 matrix (no BLAS for the tiny products)."""
+    return np.array([A[0, 0] * x[0] + A[0, 1] * x[1] + A[0, 2] * x[2], A[1, 0] * x[0] + A[1, 1] * x[1] + A[1, 2] * x[2],
+                     A[2, 0] * x[0] + A[2, 1] * x[1] + A[2, 2] * x[2]])
+
+
+@njit(cache=True)
+def rigid_loads(S, mass, c, J):
+    """Force and moment (3,) of a rigid body (mass, centroid c, inertia J about c) under the
+    packed state S (``slosh.base.rigid_loads``)."""
+    g, w, al = S[0:3], S[3:6], S[6:9]
+    acc_rel = _cross(al, c) + _cross(w, _cross(w, c))
+    force = mass * (g - acc_rel)
+    moment = _cross(c, force) - (_mv(J, al) + _cross(w, _mv(J, w)))
+    return force, moment
+
+
+@njit(cache=True)
+def rigid_loads_all(S, mass, C, J):
+    """``rigid_loads`` of every wagon: force and moment (wagons, 3)."""
+    F, M = np.empty((S.shape[0], 3)), np.empty((S.shape[0], 3))
+    for i in range(S.shape[0]):
+        F[i], M[i] = rigid_loads(S[i], mass[i], C[i], J[i])
+    return F, M
+
+
+@njit(cache=True)
+def _substep(h, w2, zeta, f0, f1, d, v):
+    """Exact step of d'' + 2 zeta w d' + w^2 d = f0 + (f1 - f0) tau / h, zeta < 1, in place
+    (``MechanicalModel._step``; w2 = 0: free drift)."""
+    for k in range(d.size):
+        slope = (f1[k] - f0[k]) / h
+        if w2[k] > 0:
+            w = math.sqrt(w2[k])
+            B = slope / w2[k]
+            A = (f0[k] - 2 * zeta[k] * w * B) / w2[k]
+            a, b, z = d[k] - A, v[k] - B, zeta[k]
+            wd = w * math.sqrt(1 - z * z)
+            ex = math.exp(-z * w * h)
+            c, s = math.cos(wd * h), math.sin(wd * h)
+            u1 = ex * ((c + z * w / wd * s) * a + s / wd * b)
+            up1 = ex * (-w * w / wd * s * a + (c - z * w / wd * s) * b)
+            d[k], v[k] = u1 + A + B * h, up1 + B
+        else:
+            d[k], v[k] = d[k] + v[k] * h + (0.5 * f0[k] + slope * h / 6) * h * h, v[k] + (f0[k] + 0.5 * slope * h) * h
+
+
+@njit(cache=True)
+def _advance_one(t0, dt, S0, S1, d, v, lam, zeta, axis):
+    """``MechanicalModel.advance`` of one wagon's oscillators (d, v in place)."""
+    if not (dt > 0 and d.size):
+        return
+    w2max = np.max(lam) * max(S0[2], S1[2], 1e-12)
+    nsub = max(1, math.ceil(dt * math.sqrt(w2max) / (2 * math.pi) * 16))
+    h = dt / nsub
+    f0, f1 = np.empty(d.size), np.empty(d.size)
+    for k in range(nsub):
+        ta = t0 + k * h
+        sa = min(max((ta - t0) / dt, 0.0), 1.0)
+        sb = min(max((ta + h - t0) / dt, 0.0), 1.0)
+        sm = min(max((ta + 0.5 * h - t0) / dt, 0.0), 1.0)
+        gz = (1 - sm) * S0[2] + sm * S1[2]
+        w2 = lam * max(gz, 0.0)
+        for n in range(d.size):
+            f0[n] = (1 - sa) * S0[axis[n]] + sa * S1[axis[n]]
+            f1[n] = (1 - sb) * S0[axis[n]] + sb * S1[axis[n]]
+        _substep(h, w2, zeta, f0, f1, d, v)
+
+
+@njit(cache=True)
+def _loads_one(S, d, v, m, lam, zeta, axis, pxe, corr, mass, c, J):
+    """``MechanicalModel._loads``: force, moment and centroid (3,) under the packed state S."""
+    force, moment = rigid_loads(S, mass, c, J)
+    g = S[0:3]
+    gz = g[2]
+    w2 = lam * max(gz, 0.0)
+    first = np.zeros(3)
+    ta, tb = np.zeros(3), np.zeros(3)
+    for n in range(d.size):
+        acc = g[axis[n]] - 2 * zeta[n] * math.sqrt(w2[n]) * v[n] - w2[n] * d[n]
+        e = np.zeros(3)
+        e[axis[n]] = 1.0
+        force -= m[n] * acc * e
+        ta += m[n] * d[n] * _cross(e, g)
+        tb += m[n] * acc * pxe[n]
+        first += m[n] * d[n] * e
+    moment += ta - tb
+    if gz > 0 and (corr[0] != 0 or corr[1] != 0 or corr[2] != 0):
+        res = corr * g / gz
+        res[2] = 0.0
+        moment += _cross(res, g)
+        first = first + res
+    centroid = c + first / mass if mass > 0 else c.copy()
+    return force, moment, centroid
+
+
+@njit(cache=True)
+def advance_all(t0, dt, S0, S1, th, ph, Dm, Vm, nm, M, LAM, ZETA, AX, PXE, CORR, FM, FC, FJ, WM, WC, WJ,
+                pivot_z, arm, thb, naive):
+    """Every wagon's oscillators over [t0, t0 + dt] (Dm, Vm (wagons, modes) in place) and its
+    loads at the end: force, moment, centroid (wagons, 3) and the exchanged generalised force
+    (wagons, 22) at the car-body angles th, ph (the remainder, or ``naive``: the total)."""
+    nw = S0.shape[0]
+    F, Mo, C = np.empty((nw, 3)), np.empty((nw, 3)), np.empty((nw, 3))
+    Q = np.zeros((nw, N))
+    for i in range(nw):
+        k = nm[i]
+        d, v = Dm[i, :k], Vm[i, :k]
+        _advance_one(t0, dt, S0[i], S1[i], d, v, LAM[i, :k], ZETA[i, :k], AX[i, :k])
+        F[i], Mo[i], C[i] = _loads_one(S1[i], d, v, M[i, :k], LAM[i, :k], ZETA[i, :k], AX[i, :k], PXE[i, :k],
+                                       CORR[i], FM[i], FC[i], FJ[i])
+        f, mo = F[i].copy(), Mo[i].copy()
+        if not naive:
+            rf, rm = rigid_loads(S1[i], WM[i], WC[i], WJ[i])
+            f, mo = f - rf, mo - rm
+        fw = _mv(_rot(th[i], ph[i]), f)
+        Q[i, _X], Q[i, _ZC] = fw[0], fw[2]
+        Q[i, _THC] = mo[1] - pivot_z[i] * fw[0]
+        Q[i, _PHC] = mo[0] + pivot_z[i] * fw[1]
+        Q[i, thb[0]] = -0.5 * arm[i] * fw[0]
+        Q[i, thb[1]] = -0.5 * arm[i] * fw[0]
+    return F, Mo, C, Q
+
+
+def batchable(sloshes: list, scheme: str) -> bool:
+    """Whether ``MechanicalBatch`` covers these wagons' slosh models (all mechanical, under-damped)."""
+    return bool(sloshes) and scheme in ("remainder", "naive") and all(
+        type(s) is MechanicalModel and bool(np.all(s.zeta < 1.0)) for s in sloshes)
+
+
+class MechanicalBatch:
+    """The oscillator parameters and states of a train's exchanging wagons, stacked (one row a
+    wagon, padded to the most modes); ``pull`` / ``push`` copy the states from / to the slosh
+    models (which stay the record for checkpoints and diagnostics)."""
+
+    def __init__(self, sloshes: list, pivot_z: np.ndarray, arm: np.ndarray, naive: bool) -> None:
+        self.sloshes, self.naive = list(sloshes), naive
+        nw, k = len(sloshes), max(s.m.size for s in sloshes)
+        self.nm = np.array([s.m.size for s in sloshes])
+        self.M, self.LAM, self.ZETA = np.zeros((nw, k)), np.ones((nw, k)), np.zeros((nw, k))
+        self.AX, self.PXE = np.zeros((nw, k), np.int64), np.zeros((nw, k, 3))
+        for i, s in enumerate(sloshes):
+            n = s.m.size
+            self.M[i, :n], self.LAM[i, :n], self.ZETA[i, :n] = s.m, s.lam, s.zeta
+            self.AX[i, :n], self.PXE[i, :n] = s.axis, s.pxe
+        self.CORR = np.array([s.static_corr for s in sloshes], float).reshape(nw, 3)
+        self.frozen = self._bodies([s.frozen for s in sloshes])
+        self.wagon_frozen = self._bodies([s.wagon_frozen for s in sloshes])
+        self.pivot_z, self.arm = np.asarray(pivot_z, float), np.asarray(arm, float)
+        self.D, self.V = np.zeros((nw, k)), np.zeros((nw, k))
+        self.pull()
+
+    @staticmethod
+    def _bodies(bodies) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return (np.array([b.mass for b in bodies], float), np.array([b.centroid for b in bodies], float),
+                np.array([b.inertia for b in bodies], float))
+
+    def pull(self) -> None:
+        """The oscillator states from the slosh models (after a restore)."""
+        for i, s in enumerate(self.sloshes):
+            self.D[i, :s.m.size], self.V[i, :s.m.size] = s.d, s.v
+
+    def push(self, t: float) -> None:
+        """The oscillator states (at time t) into the slosh models."""
+        for i, s in enumerate(self.sloshes):
+            n = s.m.size
+            s.d, s.v, s.t = self.D[i, :n].copy(), self.V[i, :n].copy(), t
+
+    def advance(self, t0: float, dt: float, S0: np.ndarray, S1: np.ndarray, angles: np.ndarray) -> tuple:
+        """Every oscillator over [t0, t0 + dt]; force, moment, centroid (wagons, 3) of the liquid
+        and the exchanged generalised force (wagons, 22) at the end (``angles``: (wagons, 2),
+        the car bodies' pitch and roll there)."""
+        out = advance_all(t0, dt, S0, S1, np.ascontiguousarray(angles[:, 0]), np.ascontiguousarray(angles[:, 1]),
+                          self.D, self.V, self.nm, self.M, self.LAM, self.ZETA, self.AX, self.PXE, self.CORR,
+                          *self.frozen, *self.wagon_frozen, self.pivot_z, self.arm, _THB, self.naive)
+        self.push(t0 + dt)
+        return out
+
+    def loads(self, i: int, force: np.ndarray, moment: np.ndarray, centroid: np.ndarray) -> Loads:
+        """Wagon i's ``Loads`` (with the model's d_* diagnostics) from the batch's arrays."""
+        s = self.sloshes[i]
+        extra = {f"d_{'xy'[a]}{k + 1}": float(v) for k, (a, v) in enumerate(zip(s.axis, s.d, strict=True))}
+        return Loads(np.array(force, float), np.array(moment, float), np.array(centroid, float), extra)
