@@ -1,6 +1,6 @@
 """The liquid exchange of a train's mechanical-slosh wagons, all wagons in one Numba call.
 
-The same arithmetic, wagon by wagon, as the per-wagon path of ``train_model._Wagon.exchange``:
+The same arithmetic, wagon by wagon, as the per-wagon path of ``train_wagon._Wagon.exchange``:
 ``coupling.tank_state_from_wagon`` (tank-frame kinematics), ``MechanicalModel.advance`` (the
 exact damped-oscillator sub-steps with the forcing linear in time, omega frozen at each
 sub-step's midpoint, docs/slosh-models.md), ``MechanicalModel._loads`` (frozen liquid plus

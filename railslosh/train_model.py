@@ -11,221 +11,37 @@ G_i = F_{i-1} - F_i, enters a wagon as the generalised force a G_i (virtual work
 force at buffer height, so it pitches the car body and moves the wheel loads), a rigid vehicle
 as m dv/dt = G - B(t, v) - m g sin(gamma).
 
-The Jacobian is sparse: each wagon's dense 44 x 44 block (``WagonModel.jac_fast``) on the
-diagonal, the couplings' rank-one blocks b_i (dF_j/dy) off it (b_i = M_i^-1 a_i); the
-integrator (``ros23`` with a sparse LU, or scipy's Radau) factorises it with a sparse LU, so
-the stiff couplers are implicit and a step costs O(N). The liquid of each exchanging wagon
-crosses at every exchange step as that wagon's external generalised force ramp (explicit,
-as ``coupling.Coupler`` with one iteration).
+The Jacobian is sparse (``train_jacobian``): each wagon's dense 44 x 44 block on the diagonal,
+the couplings' rank-one blocks b_i (dF_j/dy) off it (b_i = M_i^-1 a_i); ``ros23`` solves
+I - h d J by block-tridiagonal elimination (``train.blocksolve``), scipy's Radau with a sparse
+LU, so the stiff couplers are implicit and a step costs O(N). The liquid of each exchanging
+wagon crosses at every exchange step as that wagon's external generalised force ramp
+(explicit, as ``coupling.Coupler`` with one iteration; all mechanical-slosh wagons in one
+Numba call, ``train_exchange``). The vehicles: ``train_wagon``.
 """
 
 from __future__ import annotations
 
-import copy
 import math
-from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
-from scipy import sparse
-from scipy.sparse.linalg import splu
 
-from . import coupling as cpl
 from . import train_exchange as tx
 from .errors import NumericalError, ScenarioError
 from .integrators import Event, Stepper
 from .model import RunSettings
-from .slosh.base import Loads, SloshModel, TankMotion, TankState
-from .train.blocksolve import BlockPattern
+from .slosh.base import TankState
+from .train_jacobian import TrainJacobian, _ros23_blocks
+from .train_wagon import RigidUnit, TankWagonUnit, _rhs_all, _Wagon
 from .wagon import brake as brk
-from .wagon import kernels
+from .wagon import contact
 from .wagon import layout as L
-from .wagon.model import Cargo, WagonModel
 
 N = L.N_DOF
+__all__ = ["RigidUnit", "TankWagonUnit", "TrainModel"]  # the units live in train_wagon
 
 
-@dataclass(frozen=True)
-class TankWagonUnit:
-    """A tank wagon of the train: wagon and brake records (the brake with this wagon's own
-    application time), its slosh model, its length over buffers (m) and tank length (m)."""
-
-    wagon: object
-    brake: object
-    slosh: SloshModel
-    length: float
-    tank_length: float
-
-
-@dataclass(frozen=True)
-class RigidUnit:
-    """A rigid vehicle: mass (kg), length over buffers (m), final brake force (N; None: the
-    first tank wagon's holding force per kg times the mass; 0: unbraked), application time (s)."""
-
-    mass: float
-    length: float
-    brake_force: float | None
-    application_time: float
-
-
-def _ros23_blocks(fun, model):
-    """The ode23s step of ``integrators._ros23_numpy`` with the block-tridiagonal solve of
-    I - h d J (``train.blocksolve``; the same linear algebra as a dense LU, to round-off)."""
-    d = 1.0 / (2.0 + math.sqrt(2.0))
-    e32 = 6.0 + math.sqrt(2.0)
-
-    def step(t, y, f0, h):
-        pattern, values = model.jac_blocks(t, y)
-        dt = 1e-7 * max(1.0, abs(t))
-        T = (fun(t + dt, y) - f0) / dt
-        fac = pattern.factor(values, -h * d)
-        k1 = pattern.solve(fac, f0 + h * d * T)
-        f1 = fun(t + 0.5 * h, y + 0.5 * h * k1)
-        k2 = pattern.solve(fac, f1 - k1) + k1
-        y_new = y + h * k2
-        f2 = fun(t + h, y_new)
-        k3 = pattern.solve(fac, f2 - e32 * (k2 - f1) - 2.0 * (k1 - f0) + h * d * T)
-        return y_new, f2, (h / 6.0) * (k1 - 2.0 * k2 + k3)
-
-    return step
-
-
-def _ros23_sparse(fun, jac):
-    """The ode23s step of ``integrators._ros23_numpy`` with a sparse LU of I - h d J."""
-    d = 1.0 / (2.0 + math.sqrt(2.0))
-    e32 = 6.0 + math.sqrt(2.0)
-
-    def step(t, y, f0, h):
-        J = jac(t, y)
-        dt = 1e-7 * max(1.0, abs(t))
-        T = (fun(t + dt, y) - f0) / dt
-        lu = splu(sparse.identity(len(y), format="csc") - (h * d) * J)
-        k1 = lu.solve(f0 + h * d * T)
-        f1 = fun(t + 0.5 * h, y + 0.5 * h * k1)
-        k2 = lu.solve(f1 - k1) + k1
-        y_new = y + h * k2
-        f2 = fun(t + h, y_new)
-        k3 = lu.solve(f2 - e32 * (k2 - f1) - 2.0 * (k1 - f0) + h * d * T)
-        return y_new, f2, (h / 6.0) * (k1 - 2.0 * k2 + k3)
-
-    return step
-
-
-@njit(cache=True)
-def _rhs_all(t, Y, PF, QG, KT, CC, MI, EXT, DEXT, zw, phw, bw, thb):
-    """``kernels.rhs`` of every wagon (row i of Y: wagon i's state) in one call."""
-    out = np.empty_like(Y)
-    for i in range(Y.shape[0]):
-        out[i] = kernels.rhs(t, Y[i], PF[i], QG[i], KT[i], CC[i], MI[i], EXT[i], DEXT[i], zw, phw, bw, thb)
-    return out
-
-
-@njit(cache=True)
-def _jac_all(t, Y, PF, QG, KT, CC, MI, EXT, DEXT, zw, phw, bw, thb):
-    """The acceleration rows of ``kernels.jac`` of every wagon, (wagons, 22, 44)."""
-    n = Y.shape[1] // 2
-    out = np.empty((Y.shape[0], n, 2 * n))
-    for i in range(Y.shape[0]):
-        out[i] = kernels.jac(t, Y[i], PF[i], QG[i], KT[i], CC[i], MI[i], EXT[i], DEXT[i], zw, phw, bw, thb)[n:]
-    return out
-
-
-class _Wagon:
-    """One tank wagon inside the train: its equations, liquid and exchanged load."""
-
-    def __init__(self, unit: TankWagonUnit, contact, run: RunSettings, track, buffer_z: float) -> None:
-        self.unit, self.slosh, self.run = unit, unit.slosh, run
-        self._lazy = None
-        p, g = unit.wagon, run.gravity
-        self.grade = 0.0 if track is None else track.angle
-        fr = self.slosh.wagon_frozen
-        self.exchanging = self.slosh.exchanges or run.scheme == "naive"
-        w = WagonModel(p, contact, unit.brake, g, Cargo(fr.mass, fr.centroid, fr.inertia), track=track)
-        if not (run.scheme == "remainder" or not self.exchanging):
-            w = WagonModel(p, contact, unit.brake, g, None, creep_coefficient=w.f_creep, track=track)
-        self.w = w
-        rest = TankState(cpl.gravity_vector(g, self.grade), np.zeros(3), np.zeros(3))
-        self.loads = self.slosh.initialize(rest, 0.0)
-        self.ext = cpl.generalized_from_tank_loads(*self._exchanged(self.loads, rest), p.pivot_z, None, p.bogie_arm)
-        w.ext = self.ext.copy()
-        self.ext_prev = self.ext.copy()
-        self.q_eq = w.equilibrium()
-        a = np.zeros(N)
-        a[L.X], a[L.THC], a[L.THETA_B] = 1.0, buffer_z - p.pivot_z, -0.5 * p.bogie_arm
-        self.a, self.b = a, w.Minv @ a
-        self.u0 = float(a @ self.q_eq)
-        self.refresh()
-        mass = w.total_mass * g
-        self.coupler = cpl.Coupler("remainder", 1, 1.0, mass, 10.0 * mass, 10.0 * mass * unit.tank_length)
-        self.guard = self.coupler.guard
-
-    @property
-    def loads(self) -> Loads:
-        """The liquid's loads at the last exchange (built on demand from a batched exchange)."""
-        if self._lazy is not None:
-            self._loads, self._lazy = self._lazy[0].loads(*self._lazy[1:]), None
-        return self._loads
-
-    @loads.setter
-    def loads(self, value: Loads) -> None:
-        self._loads, self._lazy = value, None
-
-    def load_vectors(self) -> tuple[np.ndarray, np.ndarray]:
-        """Force and moment (3,) of ``loads``, without building it."""
-        return (self._lazy[2], self._lazy[3]) if self._lazy is not None else (self._loads.force, self._loads.moment)
-
-    def refresh(self) -> None:
-        """Cache the kernels' arguments (after the load ramp changed)."""
-        self.args = self.w.kernel_args()
-
-    def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
-        return kernels.rhs(t, y, *self.args)
-
-    def jac(self, t: float, y: np.ndarray) -> np.ndarray:
-        return kernels.jac(t, y, *self.args)
-
-    def _exchanged(self, loads: Loads, state: TankState) -> tuple[np.ndarray, np.ndarray]:
-        ex = cpl.exchanged_load(self.slosh, loads, state, self.run.scheme)
-        return ex.force, ex.moment
-
-    def y0(self, speed: float) -> np.ndarray:
-        y = np.zeros(2 * N)
-        y[:N] = self.q_eq
-        y[N + L.X] = speed
-        y[N + L.BETA_W] = speed / self.unit.wagon.r_w
-        return y
-
-    def state(self, y: np.ndarray, ydot: np.ndarray) -> TankState:
-        p = self.unit.wagon
-        return cpl.tank_state_from_wagon(y, ydot, self.run.gravity, p.pivot_z, p.bogie_arm, self.grade)
-
-    def exchange(self, t0: float, dt: float, start: TankState, end: TankState, y: np.ndarray) -> None:
-        """Advance the liquid over the step and set the next step's load ramp."""
-        loads = self.slosh.advance(TankMotion(t0, dt, start, end))
-        self.guard(loads, t0 + dt)
-        self.loads = loads
-        R = cpl.rotation(y[L.THC], y[L.PHC])
-        f, m = self._exchanged(loads, end)
-        p = self.unit.wagon
-        self.ext_prev, self.ext = self.ext, cpl.generalized_from_tank_loads(f, m, p.pivot_z, R, p.bogie_arm)
-
-    def checkpoint(self) -> dict:
-        r = self.w._ramp
-        return {"ext": self.ext.copy(), "ext_prev": self.ext_prev.copy(), "wagon_ext": self.w.ext.copy(),
-                "ramp": None if r is None else (r[0], r[1], r[2].copy()), "loads": self.loads.to_data(),
-                "slosh": copy.deepcopy(self.slosh.checkpoint())}
-
-    def restore(self, c: dict) -> None:
-        self.ext, self.ext_prev = np.array(c["ext"], float), np.array(c["ext_prev"], float)
-        self.w.ext = np.array(c["wagon_ext"], float)
-        r = c["ramp"]
-        self.w._ramp = None if r is None else (r[0], r[1], np.array(r[2], float))
-        self.loads = Loads.from_data(c["loads"])
-        self.slosh.restore(copy.deepcopy(c["slosh"]))
-        self.refresh()
-
-
-class TrainModel:
+class TrainModel(TrainJacobian):
     """The train (module docstring); the model protocol of ``simulation.Model``.
 
     ``units``: front to rear, ``TankWagonUnit`` or ``RigidUnit``; ``law``: a coupling law of
@@ -381,96 +197,6 @@ class TrainModel:
         out[self.iz:] = ev.rate.ravel()
         return out
 
-    def jac(self, t: float, y: np.ndarray) -> sparse.csc_matrix:
-        """The sparse Jacobian d(rhs)/dy (module docstring), on a pattern fixed at the first call."""
-        rows, cols, vals = self._jac_entries(t, y)
-        if self._pattern is None:
-            key = np.concatenate(cols) * self.size + np.concatenate(rows)
-            uniq, inv = np.unique(key, return_inverse=True)
-            indptr = np.searchsorted(uniq // self.size, np.arange(self.size + 1))
-            self._pattern = (inv, len(uniq), (uniq % self.size).astype(np.int32), indptr.astype(np.int32))
-        inv, nnz, indices, indptr = self._pattern
-        data = np.bincount(inv, weights=np.concatenate(vals), minlength=nnz)
-        return sparse.csc_matrix((data, indices, indptr), shape=(self.size, self.size))
-
-    def jac_blocks(self, t: float, y: np.ndarray) -> tuple[BlockPattern, np.ndarray]:
-        """The Jacobian as its block-tridiagonal pattern (blocks: vehicle k with the states of
-        coupling k; fixed at the first call) and the values on it."""
-        rows, cols, vals = self._jac_entries(t, y)
-        if self._blocks is None:
-            nc = self.n - 1
-            blocks = [np.concatenate((o + np.arange(2 if w is None else 2 * N),
-                                      self.iz + np.arange(self.ns) * nc + k if k < nc else np.zeros(0, int)))
-                      for k, (o, w) in enumerate(zip(self.off, self.wagons, strict=True))]
-            self._blocks = BlockPattern(blocks, np.concatenate(rows), np.concatenate(cols))
-        return self._blocks, np.concatenate(vals)
-
-    def _jac_entries(self, t: float, y: np.ndarray) -> tuple[list, list, list]:
-        """Rows, columns and values of the Jacobian's entries, always in the same order."""
-        _, _, ev = self.couplings(y)
-        rows, cols, vals = [], [], []
-        if self.iw:
-            Jw = _jac_all(t, y[self._widx].reshape(len(self.iw), 2 * N), *self._kargs)
-            o = np.array([self.off[i] for i in self.iw])[:, None]
-            rows += [(self._blk_rows[None] + o).ravel(), (np.arange(N)[None] + o).ravel()]
-            cols += [(self._blk_cols[None] + o).ravel(), (N + np.arange(N)[None] + o).ravel()]
-            vals += [Jw.ravel(), np.ones(N * len(self.iw))]
-        for i, (o, w) in enumerate(zip(self.off, self.wagons, strict=True)):
-            if w is None:
-                d = self._rigid_forces(t, i, float(y[o + 1]))[1] / self.units[i].mass
-                rows.append(np.array([o, o + 1]))
-                cols.append(np.array([o + 1, o + 1]))
-                vals.append(np.array([1.0, d]))
-        if self.n > 1:
-            r, c, j, k, bases = self._coupling_entries()
-            b_ds, b_dsd, b_dz = bases
-            # rows of accelerations (k = -1): dF_j/dy; rows of state k of coupling j: its rate's
-            coef_ds = np.where(k < 0, ev.dF_ds[j], ev.dg_ds[np.maximum(k, 0), j] if self.ns else 0.0)
-            coef_dsd = np.where(k < 0, ev.dF_dsd[j], ev.dg_dsd[np.maximum(k, 0), j] if self.ns else 0.0)
-            v = coef_ds * b_ds + coef_dsd * b_dsd
-            for kk in range(self.ns):  # dz bases: the acceleration rows' dF/dz_kk, the state rows' own dg/dz
-                v += np.where(k < 0, ev.dF_dz[kk, j], ev.dg_dz[kk, j] * (k == kk)) * b_dz[kk]
-            rows.append(r)
-            cols.append(c)
-            vals.append(v)
-        return rows, cols, vals
-
-    def _coupling_entries(self) -> tuple:
-        """The couplings' entries (constant): rows, columns, coupling j and state k (-1: an
-        acceleration row) of each, and their basis values in ds/dy, dsd/dy and dz/dy."""
-        if getattr(self, "_cpl", None) is not None:
-            return self._cpl
-        nc, ns = self.n - 1, self.ns
-        R, C, Jj, K, Bs, Bsd, Bz = [], [], [], [], [], [], []
-        for j in range(nc):
-            zi = self.iz + np.arange(ns) * nc + j
-            (ga, va), (gb, vb) = self.gu[j], self.gu[j + 1]
-            (ha, wa), (hb, wb) = self.gv[j], self.gv[j + 1]
-            idx = np.concatenate((ga, gb, ha, hb, zi))
-            ds = np.concatenate((va, -vb, np.zeros(len(ha) + len(hb) + ns)))
-            dsd = np.concatenate((np.zeros(len(ga) + len(gb)), wa, -wb, np.zeros(ns)))
-            dz = [np.concatenate((np.zeros(len(idx) - ns), np.eye(ns)[kk])) for kk in range(ns)]
-            for veh, sign in ((j, -1.0), (j + 1, 1.0)):
-                ri, rv = self.resp[veh]
-                R.append(np.repeat(ri, len(idx)))
-                C.append(np.tile(idx, len(ri)))
-                Jj.append(np.full(len(ri) * len(idx), j))
-                K.append(np.full(len(ri) * len(idx), -1))
-                Bs.append(sign * np.outer(rv, ds).ravel())
-                Bsd.append(sign * np.outer(rv, dsd).ravel())
-                Bz.append([sign * np.outer(rv, d).ravel() for d in dz])
-            for kk in range(ns):
-                R.append(np.full(len(idx), zi[kk]))
-                C.append(idx)
-                Jj.append(np.full(len(idx), j))
-                K.append(np.full(len(idx), kk))
-                Bs.append(ds)
-                Bsd.append(dsd)
-                Bz.append([d if k2 == kk else np.zeros(len(idx)) for k2, d in enumerate(dz)])
-        bz = [np.concatenate([b[kk] for b in Bz]) for kk in range(ns)]
-        self._cpl = (np.concatenate(R), np.concatenate(C), np.concatenate(Jj), np.concatenate(K),
-                     (np.concatenate(Bs), np.concatenate(Bsd), bz))
-        return self._cpl
 
     # ------------------------------------------------------------------ exchange
     def _setup_batch(self) -> None:
@@ -480,6 +206,9 @@ class TrainModel:
         self._pz = np.array([w.unit.wagon.pivot_z for w in ws], float)
         self._arm = np.array([w.unit.wagon.bogie_arm for w in ws], float)
         self._frozen = tx.MechanicalBatch._bodies([w.slosh.frozen for w in ws])
+        self._lp = np.array([w.w.p.l_p for w in ws], float)
+        self._CH = np.array([w.w.p.C_H for w in ws], float)
+        self._ix = np.array([o + (0 if w is None else L.X) for o, w in zip(self.off, self.wagons, strict=True)])
         self._xk = np.array([k for k, w in enumerate(ws) if w.exchanging], int)
         self._batch = None
         xs = [ws[k] for k in self._xk]
@@ -585,22 +314,21 @@ class TrainModel:
         and coupling the train's outputs."""
         t, y = self.t, self.y
         ydot = self.rhs(t, y)
-        if self.iw:
-            Fr, Mr = tx.rigid_loads_all(self._packed_states(t, y, ydot), *self._frozen)
         s, _, ev = self.couplings(y)
         n = self.n
-        x, v, a = np.empty(n), np.empty(n), np.empty(n)
+        ix, iv = self._ix, self._ix + np.array([1 if w is None else N for w in self.wagons])
+        x, v, a = y[ix] - self.x0, y[iv], ydot[iv]
         P = np.full((n, 8), np.nan)
         F, M = np.full((n, 3), np.nan), np.full((n, 3), np.nan)
-        kw = {i: k for k, i in enumerate(self.iw)}
-        for i, (o, w) in enumerate(zip(self.off, self.wagons, strict=True)):
-            k = 0 if w is None else L.X
-            vi = 1 if w is None else N + L.X
-            x[i], v[i], a[i] = y[o + k] - self.x0[i], y[o + vi], ydot[o + vi]
-            if w is None:
-                continue
-            P[i] = w.w.wheel_loads(y[o:o + N])
-            F[i], M[i] = w.load_vectors() if w.exchanging else (Fr[kw[i]], Mr[kw[i]])
+        if self.iw:
+            Fr, Mr = tx.rigid_loads_all(self._packed_states(t, y, ydot), *self._frozen)
+            for k in self._xk:  # the exchanging wagons: their liquid's loads
+                Fr[k], Mr[k] = self.wagons[self.iw[k]].load_vectors()
+            F[self.iw], M[self.iw] = Fr, Mr
+            q = y[self._widx].reshape(len(self.iw), 2 * N)[:, :N]
+            lp = self._lp[:, None]  # WagonModel.wheel_loads of every wagon
+            delta = np.stack([q[:, L.Z_W] - lp * q[:, L.PHI_W], q[:, L.Z_W] + lp * q[:, L.PHI_W]], axis=2)
+            P[self.iw] = contact.hertz_force(delta, self._CH[:, None, None]).reshape(-1, 8)
         return {"x": float(x[0]), "v": float(v[0]), "a": float(a[0]), "vehicle_x": x, "vehicle_v": v,
                 "vehicle_a": a, "vehicle_wheel_load": P, "vehicle_slosh_force": F, "vehicle_slosh_moment": M,
                 "coupler_force": np.array(ev.force, float), "coupler_stroke": np.array(s, float)}

@@ -1,18 +1,24 @@
 """Direct solve of a block-tridiagonal system, the train's I - h d J (docs/train.md).
 
-The unknowns are grouped into blocks (a train: vehicle k and the states of coupling k, which
-joins vehicles k and k + 1), so that every matrix entry lies in a diagonal block D_k or in a
+Kinematic rows first: where row q of J is dq/dt = v (its one entry, J[q, v] = 1), the row
+q of A = I + s J reads x_q + s x_v = r_q, so x_q = r_q - s x_v is put into every other row
+(A[r, q] x_q -> A[r, q] r_q on the right, -s A[r, q] on column v): the reduced system in the
+velocities (and the other unknowns) has half the size, exactly (the usual reduction of a
+second-order system, Hairer & Wanner, Solving ODEs II, sec. IV.8 / VI.10).
+
+The reduced unknowns are grouped into blocks (a train: vehicle k and the states of coupling k,
+which joins vehicles k and k + 1), so that every entry lies in a diagonal block D_k or in a
 neighbour's L_k (block row k, column k - 1) or U_k (row k, column k + 1). Block elimination
 (the block Thomas algorithm; Golub & Van Loan, Matrix Computations, 4th ed., sec. 4.5.1):
 
     D'_0 = D_0,   D'_k = D_k - L_k X_{k-1},   X_k = D'_k^-1 U_k,
     z_k = D'_k^-1 (r_k - L_k z_{k-1}),   x_k = z_k - X_k x_{k+1}   (k from the last back).
 
-A coupling reaches its neighbour only through a few columns (the buffer-point displacement
-and speed, the coupling's own states), so U_k and X_k have only a few non-zero columns
-(``ucols``): a step costs one dense LU of each diagonal block (partial pivoting) plus a few
-block solves, O(N) in the train length, with the pattern fixed once (``BlockPattern``).
-Blocks are padded to one size with identity rows.
+A coupling reaches its neighbour only through a few columns (the buffer-point speed, the
+coupling's own states), so U_k and X_k have only a few non-zero columns (``ucols``): a step
+costs one dense LU of each diagonal block (partial pivoting) plus a few block solves, O(N) in
+the train length, on a pattern fixed once (``BlockPattern``). Blocks are padded to one size
+with identity rows.
 """
 
 from __future__ import annotations
@@ -24,66 +30,99 @@ from ..wagon.kernels import lu_factor, lu_solve
 
 
 class BlockPattern:
-    """The fixed sparsity pattern of a block-tridiagonal matrix: ``blocks`` lists the global
-    indices of each block's unknowns (in order); ``rows``, ``cols`` the matrix entries (COO,
-    duplicates summed)."""
+    """The fixed pattern of I + s J: ``blocks`` the global indices of each block's unknowns
+    (in order), ``rows``, ``cols`` the entries of J (COO, duplicates summed), ``kinematic``
+    the (position, velocity) index pairs whose position row is J[q, v] alone."""
 
-    def __init__(self, blocks: list[np.ndarray], rows: np.ndarray, cols: np.ndarray) -> None:
-        nb, m = len(blocks), max(len(b) for b in blocks)
+    def __init__(self, blocks: list[np.ndarray], rows: np.ndarray, cols: np.ndarray,
+                 kinematic: tuple[np.ndarray, np.ndarray] = (np.zeros(0, int), np.zeros(0, int))) -> None:
+        q, v = (np.asarray(a, int) for a in kinematic)
         size = sum(len(b) for b in blocks)
-        blk, loc = np.full(size, -1), np.full(size, -1)
-        perm = np.full(nb * m, -1)
-        for k, b in enumerate(blocks):
+        vel = np.full(size, -1)
+        vel[q] = v
+        kin = np.full(size, -1)  # the entry (q, v) of each position q
+        for e in np.flatnonzero(vel[rows] >= 0):
+            if cols[e] != vel[rows[e]] or kin[rows[e]] >= 0:
+                raise ValueError("a kinematic row has an entry other than its velocity")
+            kin[rows[e]] = e
+        if np.any(kin[q] < 0):
+            raise ValueError("a kinematic row has no entry")
+        keep = [b[vel[b] < 0] for b in blocks]  # the reduced unknowns
+        nb, m = len(blocks), max(len(b) for b in keep)
+        blk, loc, perm = np.full(size, -1), np.full(size, -1), np.full(nb * m, -1)
+        for k, b in enumerate(keep):
             blk[b], loc[b] = k, np.arange(len(b))
             perm[k * m:k * m + len(b)] = b
-        if np.any(blk < 0):
+        if np.any(blk[vel < 0] < 0) or sum(len(b) for b in blocks) != len(np.unique(np.concatenate(blocks))):
             raise ValueError("the blocks must cover every unknown once")
-        kr, kc = blk[rows], blk[cols]
-        if np.any(np.abs(kc - kr) > 1):
+        other = vel[rows] < 0
+        qcol = vel[cols] >= 0
+        c_red = np.where(qcol, vel[cols], cols)  # an entry in a position column moves to its velocity
+        kr, kc = blk[rows], blk[c_red]
+        if np.any(other & (np.abs(kc - kr) > 1)):
             raise ValueError("the pattern is not block tridiagonal")
         part = kc - kr + 1  # 0: L, 1: D, 2: U
         self.nb, self.m, self.size = nb, m, size
-        self.index = ((part * nb + kr) * m + loc[rows]) * m + loc[cols]  # into the (3, nb, m, m) buffer
+        self.index = np.where(other, ((part * nb + kr) * m + loc[rows]) * m + loc[c_red], -1)
+        self.via = np.where(other & qcol, kin[np.where(qcol, cols, 0)], -1)  # the kinematic entry it goes through
+        self.q_entries = np.flatnonzero(other & qcol)
+        self.rows, self.cols = rows, cols
+        self.q, self.v, self.kin_e = q, v, kin[q]
         pad = np.flatnonzero(perm < 0)
-        self.diag = np.concatenate([(nb + k) * m * m + np.arange(len(b)) * (m + 1) for k, b in enumerate(blocks)])
+        self.diag = np.concatenate([(nb + k) * m * m + np.arange(len(b)) * (m + 1) for k, b in enumerate(keep)])
         self.pad_diag = (nb + pad // m) * m * m + (pad % m) * (m + 1)
         self.perm, self.real = perm, perm >= 0
-        up = part == 2
-        cols_u = [np.unique(loc[cols[up & (kr == k)]]) for k in range(nb)]
+        up = other & (part == 2)
+        cols_u = [np.unique(loc[c_red[up & (kr == k)]]) for k in range(nb)]
         self.nu = np.array([len(c) for c in cols_u])
         self.ucols = np.zeros((nb, max(1, int(self.nu.max(initial=0)))), np.int64)
         for k, c in enumerate(cols_u):
             self.ucols[k, :len(c)] = c
 
-    def factor(self, values: np.ndarray, scale: float) -> tuple:
-        """The factors of I + scale * A, A with ``values`` on the pattern."""
-        buf = _assemble(self.index, values, scale, self.diag, self.pad_diag, 3 * self.nb * self.m * self.m)
+    def factor(self, values: np.ndarray, s: float) -> tuple:
+        """The factors of I + s J, J with ``values`` on the pattern."""
+        buf = _assemble(self.index, self.via, values, s, self.diag, self.pad_diag, 3 * self.nb * self.m * self.m)
         A = buf.reshape(3, self.nb, self.m, self.m)
         piv, X = _factor(A, self.ucols, self.nu)
-        return A, piv, X
+        return A, piv, X, values, s
 
     def solve(self, fac: tuple, r: np.ndarray) -> np.ndarray:
-        """x of (I + scale A) x = r with the factors of ``factor``."""
+        """x of (I + s J) x = r with the factors of ``factor``."""
+        A, piv, X, values, s = fac
+        rr = _reduce_rhs(r, self.q_entries, self.rows, self.cols, values, s)
         b = np.zeros(self.nb * self.m)
-        b[self.real] = r[self.perm[self.real]]
-        A, piv, X = fac
+        b[self.real] = rr[self.perm[self.real]]
         z = _solve(A, piv, X, self.ucols, self.nu, b.reshape(self.nb, self.m))
         x = np.empty(self.size)
         x[self.perm[self.real]] = z.ravel()[self.real]
+        x[self.q] = r[self.q] - s * values[self.kin_e] * x[self.v]
         return x
 
 
 @njit(cache=True)
-def _assemble(index, values, scale, diag, pad_diag, n):
-    """The blocks' buffer of I + scale * A (duplicate entries summed)."""
+def _assemble(index, via, values, s, diag, pad_diag, n):
+    """The reduced blocks' buffer of I + s J (duplicates summed; module docstring)."""
     buf = np.zeros(n)
     for e in range(index.size):
-        buf[index[e]] += scale * values[e]
+        if index[e] < 0:
+            continue
+        a = s * values[e]
+        buf[index[e]] += a if via[e] < 0 else -s * values[via[e]] * a
     for e in range(diag.size):
         buf[diag[e]] += 1.0
     for e in range(pad_diag.size):
         buf[pad_diag[e]] = 1.0
     return buf
+
+
+@njit(cache=True)
+def _reduce_rhs(r, q_entries, rows, cols, values, s):
+    """r - A[:, q] r_q over the entries in position columns."""
+    out = r.copy()
+    for i in range(q_entries.size):
+        e = q_entries[i]
+        out[rows[e]] -= s * values[e] * r[cols[e]]
+    return out
 
 
 @njit(cache=True)
