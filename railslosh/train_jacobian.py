@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 from scipy import sparse
 from scipy.sparse.linalg import splu
 
@@ -63,6 +64,24 @@ def _ros23_sparse(fun, jac):
         return y_new, f2, (h / 6.0) * (k1 - 2.0 * k2 + k3)
 
     return step
+
+
+@njit(cache=True)
+def _coupling_values(j, k, b_ds, b_dsd, b_dz, dF_ds, dF_dsd, dF_dz, dg_ds, dg_dsd, dg_dz):
+    """The couplings' Jacobian entries: on an acceleration row (k = -1) of coupling j
+    dF_j/ds b_ds + dF_j/dsd b_dsd + sum_kk dF_j/dz_kk b_dz[kk]; on the row of its state k the
+    same with the rate g_k (its own dg_k/dz_k alone: the laws' states are diagonal)."""
+    out = np.empty(j.size)
+    for e in range(j.size):
+        c, kk = j[e], k[e]
+        if kk < 0:
+            v = dF_ds[c] * b_ds[e] + dF_dsd[c] * b_dsd[e]
+            for q in range(b_dz.shape[0]):
+                v += dF_dz[q, c] * b_dz[q, e]
+        else:
+            v = dg_ds[kk, c] * b_ds[e] + dg_dsd[kk, c] * b_dsd[e] + dg_dz[kk, c] * b_dz[kk, e]
+        out[e] = v
+    return out
 
 
 class TrainJacobian:
@@ -131,14 +150,10 @@ class TrainJacobian:
                 vals.append(np.array([1.0, d]))
         if self.n > 1:
             _, _, j, k, bases = self._coupling_entries()
-            b_ds, b_dsd, b_dz = bases
-            # rows of accelerations (k = -1): dF_j/dy; rows of state k of coupling j: its rate's
-            coef_ds = np.where(k < 0, ev.dF_ds[j], ev.dg_ds[np.maximum(k, 0), j] if self.ns else 0.0)
-            coef_dsd = np.where(k < 0, ev.dF_dsd[j], ev.dg_dsd[np.maximum(k, 0), j] if self.ns else 0.0)
-            v = coef_ds * b_ds + coef_dsd * b_dsd
-            for kk in range(self.ns):  # dz bases: the acceleration rows' dF/dz_kk, the state rows' own dg/dz
-                v += np.where(k < 0, ev.dF_dz[kk, j], ev.dg_dz[kk, j] * (k == kk)) * b_dz[kk]
-            vals.append(v)
+            nc = self.n - 1
+            z = [np.ascontiguousarray(a, float).reshape(self.ns, nc) for a in (ev.dF_dz, ev.dg_ds, ev.dg_dsd, ev.dg_dz)]
+            vals.append(_coupling_values(j, k, *bases, np.ascontiguousarray(ev.dF_ds, float),
+                                         np.ascontiguousarray(ev.dF_dsd, float), *z))
         return np.concatenate(vals)
 
     def _coupling_entries(self) -> tuple:
@@ -174,6 +189,7 @@ class TrainJacobian:
                 Bsd.append(dsd)
                 Bz.append([d if k2 == kk else np.zeros(len(idx)) for k2, d in enumerate(dz)])
         bz = [np.concatenate([b[kk] for b in Bz]) for kk in range(ns)]
+        bz = np.array(bz, float).reshape(ns, sum(len(r) for r in R))
         self._cpl = (np.concatenate(R), np.concatenate(C), np.concatenate(Jj), np.concatenate(K),
                      (np.concatenate(Bs), np.concatenate(Bsd), bz))
         return self._cpl

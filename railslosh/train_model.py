@@ -218,9 +218,17 @@ class TrainModel(TrainJacobian):
             self._fbound = np.array([w.coupler.force_bound for w in xs])
             self._mbound = np.array([w.coupler.moment_bound for w in xs])
 
+    def _f_at(self, t: float, y: np.ndarray) -> np.ndarray:
+        """rhs(t, y): the solver's own derivative where it has just stepped to (t, y) (the same
+        numbers; the load ramp is changed only at the next ``advance``), else evaluated."""
+        s = self.stepper.solver
+        if s is not None and s.t == t and getattr(s, "f", None) is not None and np.array_equal(s.y, y):
+            return s.f
+        return self.rhs(t, y)
+
     def _packed_states(self, t: float, y: np.ndarray, ydot: np.ndarray | None = None) -> np.ndarray:
         """Every wagon's tank state packed (wagons, 9: g_eff, omega, alpha; ``train_exchange``)."""
-        ydot = self.rhs(t, y) if ydot is None else ydot
+        ydot = self._f_at(t, y) if ydot is None else ydot
         nw = len(self.iw)
         return tx.tank_states(y[self._widx].reshape(nw, 2 * N), ydot[self._widx].reshape(nw, 2 * N),
                               self.run.gravity, self.grade, self._pz, self._arm, L.THETA_B)
@@ -231,7 +239,7 @@ class TrainModel(TrainJacobian):
         vehicle); with the batched exchange the exchanging wagons' packed states."""
         if self._batch is not None and not everyone:
             return self._packed_states(t, y, ydot)[self._xk] if self.iw else np.zeros((0, 9))
-        ydot = self.rhs(t, y) if ydot is None else ydot
+        ydot = self._f_at(t, y) if ydot is None else ydot
         return [None if w is None or not (w.exchanging or everyone) else w.state(y[o:o + 2 * N], ydot[o:o + 2 * N])
                 for o, w in zip(self.off, self.wagons, strict=True)]
 
@@ -313,7 +321,7 @@ class TrainModel(TrainJacobian):
         """Named outputs now (``outputs.OUTPUTS``): the front vehicle's x, v, a, and per vehicle
         and coupling the train's outputs."""
         t, y = self.t, self.y
-        ydot = self.rhs(t, y)
+        ydot = self._f_at(t, y)
         s, _, ev = self.couplings(y)
         n = self.n
         ix, iv = self._ix, self._ix + np.array([1 if w is None else N for w in self.wagons])
