@@ -34,7 +34,7 @@ from .slosh.base import TankState
 from .train_jacobian import TrainJacobian, _ros23_blocks
 from .train_wagon import RigidUnit, TankWagonUnit, _rhs_all, _Wagon
 from .wagon import brake as brk
-from .wagon import contact
+from .wagon import contact, kernels
 from .wagon import layout as L
 
 N = L.N_DOF
@@ -210,6 +210,8 @@ class TrainModel(TrainJacobian):
         self._CH = np.array([w.w.p.C_H for w in ws], float)
         self._ix = np.array([o + (0 if w is None else L.X) for o, w in zip(self.off, self.wagons, strict=True)])
         self._xk = np.array([k for k, w in enumerate(ws) if w.exchanging], int)
+        self._xw = [ws[k] for k in self._xk]
+        self._plain_ramp = all(w.w.wsp is None for w in self._xw)
         self._batch = None
         xs = [ws[k] for k in self._xk]
         if tx.batchable([w.slosh for w in xs], self.run.scheme):
@@ -217,6 +219,23 @@ class TrainModel(TrainJacobian):
                                              self.run.scheme == "naive")
             self._fbound = np.array([w.coupler.force_bound for w in xs])
             self._mbound = np.array([w.coupler.moment_bound for w in xs])
+
+    def _set_ramps(self, t0: float, t1: float) -> None:
+        """Each exchanging wagon's load ramp over [t0, t1] (``WagonModel.set_ext_ramp``) into the
+        stacked kernel arguments: the ramp's times, end value and change (what ``kernel_args``
+        gives; with wheel-slide protection the wagon's arguments are rebuilt)."""
+        if not self._xk.size:
+            return
+        for w in self._xw:
+            w.w.set_ext_ramp(t0, t1, w.ext_prev, w.ext)
+        if self._plain_ramp:
+            PF, EXT, DEXT = self._kargs[0], self._kargs[5], self._kargs[6]
+            PF[self._xk, kernels.IEXT], PF[self._xk, kernels.IEXT + 1] = t0, t1
+            EXT[self._xk] = [w.w.ext for w in self._xw]
+            DEXT[self._xk] = [w.w._ramp[2] for w in self._xw]
+        else:
+            for k in self._xk:
+                self._restack(k)
 
     def _f_at(self, t: float, y: np.ndarray) -> np.ndarray:
         """rhs(t, y): the solver's own derivative where it has just stepped to (t, y) (the same
@@ -267,12 +286,7 @@ class TrainModel(TrainJacobian):
     def advance(self, dt: float) -> None:
         """Advance the train and every liquid from t to t + dt."""
         t0, t1 = self.t, self.t + dt
-        for k, i in enumerate(self.iw):
-            w = self.wagons[i]
-            if w.exchanging:
-                w.w.set_ext_ramp(t0, t1, w.ext_prev, w.ext)
-                w.refresh()
-                self._restack(k)
+        self._set_ramps(t0, t1)
         y = self.stepper.advance_to(t1)
         if not np.all(np.isfinite(y)):
             raise NumericalError("train state became NaN", t1, "lower run.exchange_step")

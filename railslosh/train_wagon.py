@@ -86,7 +86,6 @@ class _Wagon:
         a[L.X], a[L.THC], a[L.THETA_B] = 1.0, buffer_z - p.pivot_z, -0.5 * p.bogie_arm
         self.a, self.b = a, w.Minv @ a
         self.u0 = float(a @ self.q_eq)
-        self.refresh()
         mass = w.total_mass * g
         self.coupler = cpl.Coupler("remainder", 1, 1.0, mass, 10.0 * mass, 10.0 * mass * unit.tank_length)
         self.guard = self.coupler.guard
@@ -106,9 +105,10 @@ class _Wagon:
         """Force and moment (3,) of ``loads``, without building it."""
         return (self._lazy[2], self._lazy[3]) if self._lazy is not None else (self._loads.force, self._loads.moment)
 
-    def refresh(self) -> None:
-        """Cache the kernels' arguments (after the load ramp changed)."""
-        self.args = self.w.kernel_args()
+    @property
+    def args(self) -> tuple:
+        """The kernels' arguments for the current load ramp (``WagonModel.kernel_args``, cached there)."""
+        return self.w.kernel_args()
 
     def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
         return kernels.rhs(t, y, *self.args)
@@ -154,4 +154,3 @@ class _Wagon:
         self.w._ramp = None if r is None else (r[0], r[1], np.array(r[2], float))
         self.loads = Loads.from_data(c["loads"])
         self.slosh.restore(copy.deepcopy(c["slosh"]))
-        self.refresh()
