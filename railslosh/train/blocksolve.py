@@ -65,13 +65,22 @@ class BlockPattern:
         self.nb, self.m, self.size = nb, m, size
         self.index = np.where(other, ((part * nb + kr) * m + loc[rows]) * m + loc[c_red], -1)
         self.via = np.where(other & qcol, kin[np.where(qcol, cols, 0)], -1)  # the kinematic entry it goes through
-        self.q_entries = np.flatnonzero(other & qcol)
-        self.rows, self.cols = rows, cols
+        # A[:, q] in blocks too (3, nb, m, mq), for the right-hand side's r - A[:, q] r_q
+        qs = [b[vel[b] >= 0] for b in blocks]
+        mq = max(1, max(len(b) for b in qs))
+        qblk, qloc, self.qperm = np.full(size, -1), np.full(size, -1), np.full(nb * mq, -1)
+        for k, b in enumerate(qs):
+            qblk[b], qloc[b] = k, np.arange(len(b))
+            self.qperm[k * mq:k * mq + len(b)] = b
+        pq = qblk[cols] - kr + 1
+        self.qindex = np.where(other & qcol, ((pq * nb + kr) * m + loc[rows]) * mq + qloc[cols], -1)
+        self.mq = mq
         self.q, self.v, self.kin_e = q, v, kin[q]
         pad = np.flatnonzero(perm < 0)
         self.diag = np.concatenate([(nb + k) * m * m + np.arange(len(b)) * (m + 1) for k, b in enumerate(keep)])
         self.pad_diag = (nb + pad // m) * m * m + (pad % m) * (m + 1)
-        self.perm, self.real = perm, perm >= 0
+        self.pos, self.glob = np.flatnonzero(perm >= 0), perm[perm >= 0]
+        self.qpos, self.qglob = np.flatnonzero(self.qperm >= 0), self.qperm[self.qperm >= 0]
         up = other & (part == 2)
         cols_u = [np.unique(loc[c_red[up & (kr == k)]]) for k in range(nb)]
         self.nu = np.array([len(c) for c in cols_u])
@@ -81,48 +90,46 @@ class BlockPattern:
 
     def factor(self, values: np.ndarray, s: float) -> tuple:
         """The factors of I + s J, J with ``values`` on the pattern."""
-        buf = _assemble(self.index, self.via, values, s, self.diag, self.pad_diag, 3 * self.nb * self.m * self.m)
-        A = buf.reshape(3, self.nb, self.m, self.m)
+        nb, m = self.nb, self.m
+        buf, bq = _assemble(self.index, self.via, self.qindex, values, s, self.diag, self.pad_diag,
+                            3 * nb * m * m, 3 * nb * m * self.mq)
+        A = buf.reshape(3, nb, m, m)
         piv, X = _factor(A, self.ucols, self.nu)
-        return A, piv, X, values, s
+        return A, piv, X, bq.reshape(3, nb, m, self.mq), s * values[self.kin_e]
 
     def solve(self, fac: tuple, r: np.ndarray) -> np.ndarray:
         """x of (I + s J) x = r with the factors of ``factor``."""
-        A, piv, X, values, s = fac
-        rr = _reduce_rhs(r, self.q_entries, self.rows, self.cols, values, s)
+        A, piv, X, Aq, sj = fac
         b = np.zeros(self.nb * self.m)
-        b[self.real] = rr[self.perm[self.real]]
-        z = _solve(A, piv, X, self.ucols, self.nu, b.reshape(self.nb, self.m))
+        b[self.pos] = r[self.glob]
+        rq = np.zeros(self.nb * self.mq)
+        rq[self.qpos] = r[self.qglob]
+        z = _solve(A, piv, X, self.ucols, self.nu, b.reshape(self.nb, self.m), Aq, rq.reshape(self.nb, self.mq))
         x = np.empty(self.size)
-        x[self.perm[self.real]] = z.ravel()[self.real]
-        x[self.q] = r[self.q] - s * values[self.kin_e] * x[self.v]
+        x[self.glob] = z.ravel()[self.pos]
+        x[self.q] = r[self.q] - sj * x[self.v]
         return x
 
 
 @njit(cache=True)
-def _assemble(index, via, values, s, diag, pad_diag, n):
-    """The reduced blocks' buffer of I + s J (duplicates summed; module docstring)."""
-    buf = np.zeros(n)
+def _assemble(index, via, qindex, values, s, diag, pad_diag, n, nq):
+    """The reduced blocks' buffer of I + s J (duplicates summed; module docstring) and that of
+    its position columns s J[:, q]."""
+    buf, bq = np.zeros(n), np.zeros(nq)
     for e in range(index.size):
         if index[e] < 0:
             continue
         a = s * values[e]
-        buf[index[e]] += a if via[e] < 0 else -s * values[via[e]] * a
+        if via[e] < 0:
+            buf[index[e]] += a
+        else:
+            buf[index[e]] -= s * values[via[e]] * a
+            bq[qindex[e]] += a
     for e in range(diag.size):
         buf[diag[e]] += 1.0
     for e in range(pad_diag.size):
         buf[pad_diag[e]] = 1.0
-    return buf
-
-
-@njit(cache=True)
-def _reduce_rhs(r, q_entries, rows, cols, values, s):
-    """r - A[:, q] r_q over the entries in position columns."""
-    out = r.copy()
-    for i in range(q_entries.size):
-        e = q_entries[i]
-        out[rows[e]] -= s * values[e] * r[cols[e]]
-    return out
+    return buf, bq
 
 
 @njit(cache=True)
@@ -151,12 +158,21 @@ def _factor(A, ucols, nu):
 
 
 @njit(cache=True)
-def _solve(A, piv, X, ucols, nu, b):
-    """Forward elimination and back substitution with the factors of ``_factor``."""
+def _solve(A, piv, X, ucols, nu, b, Aq, rq):
+    """The reduced right-hand side b - A[:, q] r_q, forward elimination and back substitution
+    with the factors of ``_factor``."""
     nb, m = b.shape
     z = np.empty((nb, m))
     for k in range(nb):
         r = b[k].copy()
+        for p in range(3):
+            kq = k + p - 1
+            if 0 <= kq < nb:
+                for i in range(m):
+                    acc = 0.0
+                    for j in range(rq.shape[1]):
+                        acc += Aq[p, k, i, j] * rq[kq, j]
+                    r[i] -= acc
         if k > 0:
             Lk = A[0, k]
             for i in range(m):
