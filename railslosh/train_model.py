@@ -71,7 +71,8 @@ class TrainModel(TrainJacobian):
         self.size = size + self.ns * (self.n - 1)
         self.f_rigid = self._rigid_brakes()
         self._stack()
-        self._pattern = self._blocks = None
+        self._pattern = self._blocks = self._last_cpl = None
+        self._irigid = [i for i, w in enumerate(self.wagons) if w is None]
         grid = np.meshgrid(N + np.arange(N), np.arange(2 * N), indexing="ij")
         self._blk_rows, self._blk_cols = grid[0].ravel(), grid[1].ravel()
         self._gradients()
@@ -164,11 +165,17 @@ class TrainModel(TrainJacobian):
         return np.add.reduceat(y[iu] * val, starts) - self._u0, np.add.reduceat(y[iv] * val, starts)
 
     def couplings(self, y: np.ndarray):
-        """Strokes s (m), rates (m/s) and the law's evaluation (force F, N, tension positive)."""
+        """Strokes s (m), rates (m/s) and the law's evaluation (force F, N, tension positive);
+        the last state's kept (a step evaluates the Jacobian and rhs at the same y)."""
+        c = self._last_cpl
+        if c is not None and c[0] is y and np.array_equal(c[1], y):
+            return c[2]
         u, ud = self._u(y)
         s, sd = u[:-1] - u[1:], ud[:-1] - ud[1:]
         z = y[self.iz:].reshape(self.ns, self.n - 1)
-        return s, sd, self.law.evaluate(s, sd, z)
+        out = s, sd, self.law.evaluate(s, sd, z)
+        self._last_cpl = (y, y.copy(), out)
+        return out
 
     def _rigid_forces(self, t: float, i: int, v: float) -> tuple[float, float]:
         """Brake + gravity force on rigid vehicle i (N, positive forward) and d/dv."""
@@ -190,10 +197,10 @@ class TrainModel(TrainJacobian):
             D = _rhs_all(t, y[self._widx].reshape(len(self.iw), 2 * N), *self._kargs)
             D[:, N:] += self._B * G[self.iw][:, None]
             out[self._widx] = D.ravel()
-        for i, (o, w) in enumerate(zip(self.off, self.wagons, strict=True)):
-            if w is None:
-                out[o] = y[o + 1]
-                out[o + 1] = (G[i] + self._rigid_forces(t, i, float(y[o + 1]))[0]) / self.units[i].mass
+        for i in self._irigid:
+            o = self.off[i]
+            out[o] = y[o + 1]
+            out[o + 1] = (G[i] + self._rigid_forces(t, i, float(y[o + 1]))[0]) / self.units[i].mass
         out[self.iz:] = ev.rate.ravel()
         return out
 

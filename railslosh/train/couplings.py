@@ -229,11 +229,13 @@ class LinearCoupling:
         return np.zeros((0, n))
 
     def evaluate(self, s: np.ndarray, sd: np.ndarray, z: np.ndarray) -> CouplingEval:
-        e, sig = _slack(s, self.slack)
-        if self.slack == 0.0:  # no kink: the stiffness holds at s = 0 too
-            sig = np.ones_like(s)
-        rho, drho = _ramp(np.abs(e), self.ramp) if self.slack > 0 else (np.ones_like(s), np.zeros_like(s))
         k, c = self.stiffness, self.damping
+        if self.slack == 0.0:  # no kink: F = k s + c sd (the general lines with e = s, rho = 1, sig = 1)
+            n, zero = len(s), np.zeros((0, len(s)))
+            return CouplingEval(k * s + c * sd, zero, np.full(n, float(k)), np.full(n, float(c)), zero, zero,
+                                zero, zero, c * sd * sd)
+        e, sig = _slack(s, self.slack)
+        rho, drho = _ramp(np.abs(e), self.ramp)
         return _eval(len(s), 0, force=k * e + c * rho * sd, dF_ds=k * sig * sig + c * sd * drho * sig,
                      dF_dsd=c * rho, power=c * rho * sd * sd)
 
