@@ -168,13 +168,13 @@ class TrainModel(TrainJacobian):
         """Strokes s (m), rates (m/s) and the law's evaluation (force F, N, tension positive);
         the last state's kept (a step evaluates the Jacobian and rhs at the same y)."""
         c = self._last_cpl
-        if c is not None and c[0] is y and np.array_equal(c[1], y):
-            return c[2]
+        if c is not None and np.array_equal(c[0], y):
+            return c[1]
         u, ud = self._u(y)
         s, sd = u[:-1] - u[1:], ud[:-1] - ud[1:]
         z = y[self.iz:].reshape(self.ns, self.n - 1)
         out = s, sd, self.law.evaluate(s, sd, z)
-        self._last_cpl = (y, y.copy(), out)
+        self._last_cpl = (y.copy(), out)
         return out
 
     def _rigid_forces(self, t: float, i: int, v: float) -> tuple[float, float]:

@@ -81,12 +81,14 @@ class BlockPattern:
         self.pad_diag = (nb + pad // m) * m * m + (pad % m) * (m + 1)
         self.pos, self.glob = np.flatnonzero(perm >= 0), perm[perm >= 0]
         self.qpos, self.qglob = np.flatnonzero(self.qperm >= 0), self.qperm[self.qperm >= 0]
-        up = other & (part == 2)
-        cols_u = [np.unique(loc[c_red[up & (kr == k)]]) for k in range(nb)]
-        self.nu = np.array([len(c) for c in cols_u])
-        self.ucols = np.zeros((nb, max(1, int(self.nu.max(initial=0)))), np.int64)
-        for k, c in enumerate(cols_u):
-            self.ucols[k, :len(c)] = c
+        self.ucols, self.nu = _columns(other & (part == 2), kr, loc[c_red], nb)
+        self.lcols, self.nl = _columns(other & (part == 0), kr, loc[c_red], nb)
+        qc = [_columns(other & qcol & (pq == p), kr, qloc[cols], nb) for p in range(3)]
+        w = max(c.shape[1] for c, _ in qc)
+        self.qcols = np.zeros((3, nb, w), np.int64)
+        for p, (c, _) in enumerate(qc):
+            self.qcols[p, :, :c.shape[1]] = c
+        self.nq = np.array([n for _, n in qc])
 
     def factor(self, values: np.ndarray, s: float) -> tuple:
         """The factors of I + s J, J with ``values`` on the pattern."""
@@ -94,7 +96,7 @@ class BlockPattern:
         buf, bq = _assemble(self.index, self.via, self.qindex, values, s, self.diag, self.pad_diag,
                             3 * nb * m * m, 3 * nb * m * self.mq)
         A = buf.reshape(3, nb, m, m)
-        piv, X = _factor(A, self.ucols, self.nu)
+        piv, X = _factor(A, self.ucols, self.nu, self.lcols, self.nl)
         return A, piv, X, bq.reshape(3, nb, m, self.mq), s * values[self.kin_e]
 
     def solve(self, fac: tuple, r: np.ndarray) -> np.ndarray:
@@ -104,11 +106,23 @@ class BlockPattern:
         b[self.pos] = r[self.glob]
         rq = np.zeros(self.nb * self.mq)
         rq[self.qpos] = r[self.qglob]
-        z = _solve(A, piv, X, self.ucols, self.nu, b.reshape(self.nb, self.m), Aq, rq.reshape(self.nb, self.mq))
+        z = _solve(A, piv, X, self.ucols, self.nu, self.lcols, self.nl, b.reshape(self.nb, self.m), Aq,
+                   rq.reshape(self.nb, self.mq), self.qcols, self.nq)
         x = np.empty(self.size)
         x[self.glob] = z.ravel()[self.pos]
         x[self.q] = r[self.q] - sj * x[self.v]
         return x
+
+
+def _columns(mask: np.ndarray, block: np.ndarray, col: np.ndarray, nb: int) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct columns ``col`` of the entries in ``mask`` per block row: (nb, most) padded
+    with 0, and their counts."""
+    cs = [np.unique(col[mask & (block == k)]) for k in range(nb)]
+    n = np.array([len(c) for c in cs], np.int64)
+    out = np.zeros((nb, max(1, int(n.max(initial=0)))), np.int64)
+    for k, c in enumerate(cs):
+        out[k, :len(c)] = c
+    return out, n
 
 
 @njit(cache=True)
@@ -133,7 +147,7 @@ def _assemble(index, via, qindex, values, s, diag, pad_diag, n, nq):
 
 
 @njit(cache=True)
-def _factor(A, ucols, nu):
+def _factor(A, ucols, nu, lcols, nl):
     """Block elimination in place: A[1, k] becomes the LU of D'_k; X_k = D'_k^-1 U_k on its
     non-zero columns (module docstring)."""
     nb, m = A.shape[1], A.shape[2]
@@ -147,7 +161,8 @@ def _factor(A, ucols, nu):
                 c = ucols[k - 1, q]
                 for i in range(m):
                     acc = 0.0
-                    for j in range(m):
+                    for t in range(nl[k]):
+                        j = lcols[k, t]
                         acc += Lk[i, j] * X[k - 1, j, c]
                     D[i, c] -= acc
         piv[k] = lu_factor(D)
@@ -158,9 +173,9 @@ def _factor(A, ucols, nu):
 
 
 @njit(cache=True)
-def _solve(A, piv, X, ucols, nu, b, Aq, rq):
+def _solve(A, piv, X, ucols, nu, lcols, nl, b, Aq, rq, qcols, nq):
     """The reduced right-hand side b - A[:, q] r_q, forward elimination and back substitution
-    with the factors of ``_factor``."""
+    with the factors of ``_factor`` (only the non-zero columns of L_k and A[:, q])."""
     nb, m = b.shape
     z = np.empty((nb, m))
     for k in range(nb):
@@ -168,18 +183,17 @@ def _solve(A, piv, X, ucols, nu, b, Aq, rq):
         for p in range(3):
             kq = k + p - 1
             if 0 <= kq < nb:
-                for i in range(m):
-                    acc = 0.0
-                    for j in range(rq.shape[1]):
-                        acc += Aq[p, k, i, j] * rq[kq, j]
-                    r[i] -= acc
+                for t in range(nq[p, k]):
+                    j = qcols[p, k, t]
+                    x = rq[kq, j]
+                    for i in range(m):
+                        r[i] -= Aq[p, k, i, j] * x
         if k > 0:
-            Lk = A[0, k]
-            for i in range(m):
-                acc = 0.0
-                for j in range(m):
-                    acc += Lk[i, j] * z[k - 1, j]
-                r[i] -= acc
+            for t in range(nl[k]):
+                j = lcols[k, t]
+                x = z[k - 1, j]
+                for i in range(m):
+                    r[i] -= A[0, k, i, j] * x
         z[k] = lu_solve(A[1, k], piv[k], r)
     for k in range(nb - 2, -1, -1):
         for q in range(nu[k]):
