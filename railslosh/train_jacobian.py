@@ -142,7 +142,7 @@ class TrainJacobian:
         _, _, ev = self.couplings(y)
         vals = []
         if self.iw:
-            Jw = _jac_all(t, y[self._widx].reshape(len(self.iw), 2 * N), *self._kargs)
+            Jw = _jac_all(t, y[self._wsel].reshape(len(self.iw), 2 * N), *self._kargs)
             vals += [Jw.ravel(), np.ones(N * len(self.iw))]
         for i, (o, w) in enumerate(zip(self.off, self.wagons, strict=True)):
             if w is None:

@@ -73,6 +73,8 @@ class TrainModel(TrainJacobian):
         self._stack()
         self._pattern = self._blocks = self._last_cpl = None
         self._irigid = [i for i, w in enumerate(self.wagons) if w is None]
+        wi = self._widx  # the wagons' entries of y: a slice where they come first, one after the other
+        self._wsel = slice(0, len(wi)) if np.array_equal(wi, np.arange(len(wi))) else wi
         grid = np.meshgrid(N + np.arange(N), np.arange(2 * N), indexing="ij")
         self._blk_rows, self._blk_cols = grid[0].ravel(), grid[1].ravel()
         self._gradients()
@@ -194,9 +196,8 @@ class TrainModel(TrainJacobian):
         G = f[:-1] - f[1:]
         out = np.empty_like(y)
         if self.iw:
-            D = _rhs_all(t, y[self._widx].reshape(len(self.iw), 2 * N), *self._kargs)
-            D[:, N:] += self._B * G[self.iw][:, None]
-            out[self._widx] = D.ravel()
+            D = _rhs_all(t, y[self._wsel].reshape(len(self.iw), 2 * N), G[self.iw], self._B, *self._kargs)
+            out[self._wsel] = D.ravel()
         for i in self._irigid:
             o = self.off[i]
             out[o] = y[o + 1]
@@ -256,7 +257,7 @@ class TrainModel(TrainJacobian):
         """Every wagon's tank state packed (wagons, 9: g_eff, omega, alpha; ``train_exchange``)."""
         ydot = self._f_at(t, y) if ydot is None else ydot
         nw = len(self.iw)
-        return tx.tank_states(y[self._widx].reshape(nw, 2 * N), ydot[self._widx].reshape(nw, 2 * N),
+        return tx.tank_states(y[self._wsel].reshape(nw, 2 * N), ydot[self._wsel].reshape(nw, 2 * N),
                               self.run.gravity, self.grade, self._pz, self._arm, L.THETA_B)
 
     def _tank_states(self, t: float, y: np.ndarray, everyone: bool = False,
@@ -271,7 +272,7 @@ class TrainModel(TrainJacobian):
 
     def _exchange_batch(self, t0: float, dt: float, start: np.ndarray, end: np.ndarray, y: np.ndarray) -> None:
         """``_Wagon.exchange`` of every exchanging wagon in one call (``train_exchange``)."""
-        Y = y[self._widx].reshape(len(self.iw), 2 * N)[self._xk]
+        Y = y[self._wsel].reshape(len(self.iw), 2 * N)[self._xk]
         F, Mo, C, Q = self._batch.advance(t0, dt, start, end, Y[:, [L.THC, L.PHC]])
         bad = ~(np.all(np.isfinite(F), axis=1) & np.all(np.isfinite(Mo), axis=1))
         bad |= (np.max(np.abs(F), axis=1) > self._fbound) | (np.max(np.abs(Mo), axis=1) > self._mbound)
@@ -354,7 +355,7 @@ class TrainModel(TrainJacobian):
             for k in self._xk:  # the exchanging wagons: their liquid's loads
                 Fr[k], Mr[k] = self.wagons[self.iw[k]].load_vectors()
             F[self.iw], M[self.iw] = Fr, Mr
-            q = y[self._widx].reshape(len(self.iw), 2 * N)[:, :N]
+            q = y[self._wsel].reshape(len(self.iw), 2 * N)[:, :N]
             lp = self._lp[:, None]  # WagonModel.wheel_loads of every wagon
             delta = np.stack([q[:, L.Z_W] - lp * q[:, L.PHI_W], q[:, L.Z_W] + lp * q[:, L.PHI_W]], axis=2)
             P[self.iw] = contact.hertz_force(delta, self._CH[:, None, None]).reshape(-1, 8)

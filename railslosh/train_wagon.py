@@ -44,11 +44,15 @@ class RigidUnit:
 
 
 @njit(cache=True)
-def _rhs_all(t, Y, PF, QG, KT, CC, MI, EXT, DEXT, zw, phw, bw, thb):
-    """``kernels.rhs`` of every wagon (row i of Y: wagon i's state) in one call."""
+def _rhs_all(t, Y, G, B, PF, QG, KT, CC, MI, EXT, DEXT, zw, phw, bw, thb):
+    """``kernels.rhs`` of every wagon (row i of Y: wagon i's state) in one call, with the net
+    coupler force G[i] on wagon i's accelerations as B[i] G[i] (B = M^-1 a)."""
     out = np.empty_like(Y)
+    n = Y.shape[1] // 2
     for i in range(Y.shape[0]):
         out[i] = kernels.rhs(t, Y[i], PF[i], QG[i], KT[i], CC[i], MI[i], EXT[i], DEXT[i], zw, phw, bw, thb)
+        for k in range(n):
+            out[i, n + k] += B[i, k] * G[i]
     return out
 
 
