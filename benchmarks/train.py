@@ -12,8 +12,10 @@ propagating at 250 m/s from the front, 100 km/h, exchange step 0.01 s, run toler
 simulated second). Each case is built (``build.build``, timed apart) and run ``--runs`` times through
 ``simulation.simulate`` (what ``railslosh run`` does but writing files); it prints the median
 wall time of the time loop, the ratio wall /
-simulated, the integrator steps and the front vehicle's stop. ``--scaling 5,10,20,40``
-prints the same for each train length and the wall time per wagon.
+simulated, the integrator steps and the front vehicle's stop (time, distance) and the peak
+coupler compression. ``--scaling 5,10,20,40`` prints the same for each train length, the
+wall time per wagon and the CPU time per wagon relative to the first length of the run
+(1 or less: no worse than linear in the train length).
 
     python benchmarks/train.py [--wagons 20] [--slosh mechanical] [--end 55] [--runs 3]
         [--integrator radau] [--scaling 5,10,20,40]
@@ -60,8 +62,9 @@ def measure(n: int, args) -> dict:
         builds.append(w0 - b0)
     s = res.summary
     return {"n": n, "wall": statistics.median(walls), "cpu": statistics.median(cpus), "steps": s["wagon_steps"],
-            "stop": s["train_stopping_time_s"], "compression": s["max_coupler_compression_N"],
-            "complete": s["complete"], "build": statistics.median(builds)}
+            "stop": s["train_stopping_time_s"], "distance": s["train_stopping_distance_m"],
+            "compression": s["max_coupler_compression_N"], "complete": s["complete"],
+            "build": statistics.median(builds)}
 
 
 def main() -> None:
@@ -80,13 +83,16 @@ def main() -> None:
     print(f"train benchmark: slosh {args.slosh}, {args.integrator} rtol {args.rtol:g} atol {args.atol:g}, "
           f"{args.end:g} s simulated, median of {args.runs} runs, load average {load:.1f} on {os.cpu_count()} CPUs")
     print(f"{'wagons':>6} {'wall s':>9} {'cpu s':>9} {'wall/sim':>9} {'cpu/sim':>8} {'wall/wagon s':>12} "
-          f"{'steps':>7} {'stop s':>7} {'max comp kN':>11} {'build s':>7}")
+          f"{'cpu/wagon rel':>13} {'steps':>7} {'stop s':>7} {'stop dist m':>14} {'max comp N':>14} {'build s':>7}")
+    first = None  # CPU per wagon of the first train length: the scaling's baseline in this run
     for n in sizes:
         r = measure(n, args)
+        first = first or r["cpu"] / n
         stop = f"{r['stop']:.2f}" if r["stop"] is not None else "-"
+        dist = f"{r['distance']:.6f}" if r["distance"] is not None else "-"
         print(f"{n:>6} {r['wall']:>9.2f} {r['cpu']:>9.2f} {r['wall'] / args.end:>9.3f} {r['cpu'] / args.end:>8.3f} "
-              f"{r['wall'] / n:>12.3f} {r['steps']:>7} {stop:>7} {r['compression'] / 1e3:>11.1f} {r['build']:>7.2f}"
-              + ("" if r["complete"] else "  (incomplete)"), flush=True)
+              f"{r['wall'] / n:>12.3f} {r['cpu'] / n / first:>13.2f} {r['steps']:>7} {stop:>7} {dist:>14} "
+              f"{r['compression']:>14.4f} {r['build']:>7.2f}" + ("" if r["complete"] else "  (incomplete)"), flush=True)
 
 
 if __name__ == "__main__":
