@@ -9,7 +9,8 @@ application (UIC P, cast-iron blocks)
 propagating at 250 m/s from the front, 100 km/h, exchange step 0.01 s, run tolerances
 ``--rtol`` / ``--atol``. ``--end`` is the simulated time (default 55 s: the stop at about
 35 s plus 20 s); ``--end 3`` measures the first 3 s only (the braking phase, the dearest per
-simulated second). Each case is built (``build.build``, timed apart) and run ``--runs`` times through
+simulated second). After an untimed warm-up run (2 wagons, 0.05 s: the Numba kernels
+loaded), each case is built (``build.build``, timed apart) and run ``--runs`` times through
 ``simulation.simulate`` (what ``railslosh run`` does but writing files); it prints the median
 wall time of the time loop, the ratio wall /
 simulated, the integrator steps and the front vehicle's stop (time, distance) and the peak
@@ -84,6 +85,9 @@ def main() -> None:
           f"{args.end:g} s simulated, median of {args.runs} runs, load average {load:.1f} on {os.cpu_count()} CPUs")
     print(f"{'wagons':>6} {'wall s':>9} {'cpu s':>9} {'wall/sim':>9} {'cpu/sim':>8} {'wall/wagon s':>12} "
           f"{'cpu/wagon rel':>13} {'steps':>7} {'stop s':>7} {'stop dist m':>14} {'max comp N':>14} {'build s':>7}")
+    sc = scenario(2, args.slosh, 0.05, args.integrator, args.rtol, args.atol)
+    plan, model = build(sc)
+    simulate(sc, plan=plan, model=model)  # untimed warm-up: loads the Numba kernels
     first = None  # CPU per wagon of the first train length: the scaling's baseline in this run
     for n in sizes:
         r = measure(n, args)
