@@ -75,6 +75,9 @@ class BlockPattern:
         pq = qblk[cols] - kr + 1
         self.qindex = np.where(other & qcol, ((pq * nb + kr) * m + loc[rows]) * mq + qloc[cols], -1)
         self.mq = mq
+        plain, inq = np.flatnonzero(other & ~qcol), np.flatnonzero(other & qcol)
+        self.plain = (plain, self.index[plain])  # entries in velocity (and state) columns: (entry, slot)
+        self.inq = (inq, self.index[inq], self.via[inq], self.qindex[inq])  # in position columns
         self.q, self.v, self.kin_e = q, v, kin[q]
         pad = np.flatnonzero(perm < 0)
         self.diag = np.concatenate([(nb + k) * m * m + np.arange(len(b)) * (m + 1) for k, b in enumerate(keep)])
@@ -93,7 +96,7 @@ class BlockPattern:
     def factor(self, values: np.ndarray, s: float) -> tuple:
         """The factors of I + s J, J with ``values`` on the pattern."""
         nb, m = self.nb, self.m
-        buf, bq = _assemble(self.index, self.via, self.qindex, values, s, self.diag, self.pad_diag,
+        buf, bq = _assemble(*self.plain, *self.inq, values, s, self.diag, self.pad_diag,
                             3 * nb * m * m, 3 * nb * m * self.mq)
         A = buf.reshape(3, nb, m, m)
         piv, X = _factor(A, self.ucols, self.nu, self.lcols, self.nl)
@@ -126,19 +129,18 @@ def _columns(mask: np.ndarray, block: np.ndarray, col: np.ndarray, nb: int) -> t
 
 
 @njit(cache=True)
-def _assemble(index, via, qindex, values, s, diag, pad_diag, n, nq):
+def _assemble(pe, pidx, qe, qidx, via, qslot, values, s, diag, pad_diag, n, nq):
     """The reduced blocks' buffer of I + s J (duplicates summed; module docstring) and that of
-    its position columns s J[:, q]."""
+    its position columns s J[:, q]: ``pe`` / ``pidx`` the entries in other columns and their
+    slots, ``qe`` the entries in position columns, their slots in the reduced matrix (``qidx``,
+    through the kinematic entry ``via``) and in the position blocks (``qslot``)."""
     buf, bq = np.zeros(n), np.zeros(nq)
-    for e in range(index.size):
-        if index[e] < 0:
-            continue
-        a = s * values[e]
-        if via[e] < 0:
-            buf[index[e]] += a
-        else:
-            buf[index[e]] -= s * values[via[e]] * a
-            bq[qindex[e]] += a
+    for i in range(pe.size):
+        buf[pidx[i]] += s * values[pe[i]]
+    for i in range(qe.size):
+        a = s * values[qe[i]]
+        buf[qidx[i]] -= s * values[via[i]] * a
+        bq[qslot[i]] += a
     for e in range(diag.size):
         buf[diag[e]] += 1.0
     for e in range(pad_diag.size):
