@@ -3,13 +3,14 @@
 Kinematic rows first: where row q of J is dq/dt = v (its one entry, J[q, v] = 1), the row
 q of A = I + s J reads x_q + s x_v = r_q, so x_q = r_q - s x_v is put into every other row
 (A[r, q] x_q -> A[r, q] r_q on the right, -s A[r, q] on column v): the reduced system in the
-velocities (and the other unknowns) has half the size, exactly (the usual reduction of a
-second-order system, Hairer & Wanner, Solving ODEs II, sec. IV.8 / VI.10).
+velocities (and the other unknowns) has half the size, exactly (the usual reduction of the
+linear algebra of an implicit step for a second-order system; Hairer & Wanner, Solving
+Ordinary Differential Equations II).
 
 The reduced unknowns are grouped into blocks (a train: vehicle k and the states of coupling k,
 which joins vehicles k and k + 1), so that every entry lies in a diagonal block D_k or in a
 neighbour's L_k (block row k, column k - 1) or U_k (row k, column k + 1). Block elimination
-(the block Thomas algorithm; Golub & Van Loan, Matrix Computations, 4th ed., sec. 4.5.1):
+(the block Thomas algorithm; Golub & Van Loan, Matrix Computations, block tridiagonal systems):
 
     D'_0 = D_0,   D'_k = D_k - L_k X_{k-1},   X_k = D'_k^-1 U_k,
     z_k = D'_k^-1 (r_k - L_k z_{k-1}),   x_k = z_k - X_k x_{k+1}   (k from the last back).
