@@ -18,7 +18,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .slosh.base import Loads
+from .slosh import oscillators as osc
+from .slosh.base import Loads, mat_vec3, rigid_load_arrays
 from .slosh.mechanical import MechanicalModel
 from .wagon import layout as L
 
@@ -62,26 +63,10 @@ def tank_states(Y, D, gravity, grade, pivot_z, arm, thb):
 
 
 @njit(cache=True)
-def _cross(a, b):
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
-
-
-@njit(cache=True)
-def _mv(A, x):
-    """A x for a 3 x 3 matrix (no BLAS for the tiny products)."""
-    return np.array([A[0, 0] * x[0] + A[0, 1] * x[1] + A[0, 2] * x[2], A[1, 0] * x[0] + A[1, 1] * x[1] + A[1, 2] * x[2],
-                     A[2, 0] * x[0] + A[2, 1] * x[1] + A[2, 2] * x[2]])
-
-
-@njit(cache=True)
 def rigid_loads(S, mass, c, J):
     """Force and moment (3,) of a rigid body (mass, centroid c, inertia J about c) under the
-    packed state S (``slosh.base.rigid_loads``)."""
-    g, w, al = S[0:3], S[3:6], S[6:9]
-    acc_rel = _cross(al, c) + _cross(w, _cross(w, c))
-    force = mass * (g - acc_rel)
-    moment = _cross(c, force) - (_mv(J, al) + _cross(w, _mv(J, w)))
-    return force, moment
+    packed state S (``slosh.base.rigid_load_arrays``)."""
+    return rigid_load_arrays(mass, c, J, S[0:3], S[3:6], S[6:9])
 
 
 @njit(cache=True)
@@ -94,73 +79,16 @@ def rigid_loads_all(S, mass, C, J):
 
 
 @njit(cache=True)
-def _substep(h, w2, zeta, f0, f1, d, v):
-    """Exact step of d'' + 2 zeta w d' + w^2 d = f0 + (f1 - f0) tau / h, zeta < 1, in place
-    (``MechanicalModel._step``; w2 = 0: free drift)."""
-    for k in range(d.size):
-        slope = (f1[k] - f0[k]) / h
-        if w2[k] > 0:
-            w = math.sqrt(w2[k])
-            B = slope / w2[k]
-            A = (f0[k] - 2 * zeta[k] * w * B) / w2[k]
-            a, b, z = d[k] - A, v[k] - B, zeta[k]
-            wd = w * math.sqrt(1 - z * z)
-            ex = math.exp(-z * w * h)
-            c, s = math.cos(wd * h), math.sin(wd * h)
-            u1 = ex * ((c + z * w / wd * s) * a + s / wd * b)
-            up1 = ex * (-w * w / wd * s * a + (c - z * w / wd * s) * b)
-            d[k], v[k] = u1 + A + B * h, up1 + B
-        else:
-            d[k], v[k] = d[k] + v[k] * h + (0.5 * f0[k] + slope * h / 6) * h * h, v[k] + (f0[k] + 0.5 * slope * h) * h
-
-
-@njit(cache=True)
-def _advance_one(t0, dt, S0, S1, d, v, lam, zeta, axis):
-    """``MechanicalModel.advance`` of one wagon's oscillators (d, v in place)."""
-    if not (dt > 0 and d.size):
-        return
-    w2max = np.max(lam) * max(S0[2], S1[2], 1e-12)
-    nsub = max(1, math.ceil(dt * math.sqrt(w2max) / (2 * math.pi) * 16))
-    h = dt / nsub
-    f0, f1 = np.empty(d.size), np.empty(d.size)
-    for k in range(nsub):
-        ta = t0 + k * h
-        sa = min(max((ta - t0) / dt, 0.0), 1.0)
-        sb = min(max((ta + h - t0) / dt, 0.0), 1.0)
-        sm = min(max((ta + 0.5 * h - t0) / dt, 0.0), 1.0)
-        gz = (1 - sm) * S0[2] + sm * S1[2]
-        w2 = lam * max(gz, 0.0)
-        for n in range(d.size):
-            f0[n] = (1 - sa) * S0[axis[n]] + sa * S1[axis[n]]
-            f1[n] = (1 - sb) * S0[axis[n]] + sb * S1[axis[n]]
-        _substep(h, w2, zeta, f0, f1, d, v)
-
-
-@njit(cache=True)
-def _loads_one(S, d, v, m, lam, zeta, axis, pxe, corr, mass, c, J):
-    """``MechanicalModel._loads``: force, moment and centroid (3,) under the packed state S."""
-    force, moment = rigid_loads(S, mass, c, J)
-    g = S[0:3]
-    gz = g[2]
-    w2 = lam * max(gz, 0.0)
-    first = np.zeros(3)
-    ta, tb = np.zeros(3), np.zeros(3)
-    for n in range(d.size):
-        acc = g[axis[n]] - 2 * zeta[n] * math.sqrt(w2[n]) * v[n] - w2[n] * d[n]
-        e = np.zeros(3)
-        e[axis[n]] = 1.0
-        force -= m[n] * acc * e
-        ta += m[n] * d[n] * _cross(e, g)
-        tb += m[n] * acc * pxe[n]
-        first += m[n] * d[n] * e
-    moment += ta - tb
-    if gz > 0 and (corr[0] != 0 or corr[1] != 0 or corr[2] != 0):
-        res = corr * g / gz
-        res[2] = 0.0
-        moment += _cross(res, g)
-        first = first + res
+def _one_wagon(t0, dt, S0, S1, d, v, m, lam, zeta, axis, pxe, corr, mass, c, J):
+    """``MechanicalModel.advance`` and ``_loads`` of one wagon: its oscillators' (d, v) at the
+    end (in place), and the liquid's force, moment, centroid (3,) and first moment there."""
+    if dt > 0 and d.size:
+        nsub = osc.n_substeps(dt, np.max(lam), S0[2], S1[2])
+        d[:], v[:] = osc.substeps(d, v, zeta, lam, axis, S0[0:3], S1[0:3], dt, nsub)
+    force, moment = rigid_loads(S1, mass, c, J)
+    dF, dM, first = osc.loads(m, d, v, zeta, lam, axis, pxe, corr, S1[0:3])
     centroid = c + first / mass if mass > 0 else c.copy()
-    return force, moment, centroid
+    return force + dF, moment + dM, centroid, first
 
 
 @njit(cache=True)
@@ -170,25 +98,24 @@ def advance_all(t0, dt, S0, S1, th, ph, Dm, Vm, nm, M, LAM, ZETA, AX, PXE, CORR,
     loads at the end: force, moment, centroid (wagons, 3) and the exchanged generalised force
     (wagons, 22) at the car-body angles th, ph (the remainder, or ``naive``: the total)."""
     nw = S0.shape[0]
-    F, Mo, C = np.empty((nw, 3)), np.empty((nw, 3)), np.empty((nw, 3))
+    F, Mo, C, FIRST = np.empty((nw, 3)), np.empty((nw, 3)), np.empty((nw, 3)), np.empty((nw, 3))
     Q = np.zeros((nw, N))
     for i in range(nw):
         k = nm[i]
         d, v = Dm[i, :k], Vm[i, :k]
-        _advance_one(t0, dt, S0[i], S1[i], d, v, LAM[i, :k], ZETA[i, :k], AX[i, :k])
-        F[i], Mo[i], C[i] = _loads_one(S1[i], d, v, M[i, :k], LAM[i, :k], ZETA[i, :k], AX[i, :k], PXE[i, :k],
-                                       CORR[i], FM[i], FC[i], FJ[i])
+        F[i], Mo[i], C[i], FIRST[i] = _one_wagon(t0, dt, S0[i], S1[i], d, v, M[i, :k], LAM[i, :k], ZETA[i, :k],
+                                                 AX[i, :k], PXE[i, :k], CORR[i], FM[i], FC[i], FJ[i])
         f, mo = F[i].copy(), Mo[i].copy()
         if not naive:
             rf, rm = rigid_loads(S1[i], WM[i], WC[i], WJ[i])
             f, mo = f - rf, mo - rm
-        fw = _mv(_rot(th[i], ph[i]), f)
+        fw = mat_vec3(_rot(th[i], ph[i]), f)
         Q[i, _X], Q[i, _ZC] = fw[0], fw[2]
         Q[i, _THC] = mo[1] - pivot_z[i] * fw[0]
         Q[i, _PHC] = mo[0] + pivot_z[i] * fw[1]
         Q[i, thb[0]] = -0.5 * arm[i] * fw[0]
         Q[i, thb[1]] = -0.5 * arm[i] * fw[0]
-    return F, Mo, C, Q
+    return F, Mo, C, Q, FIRST
 
 
 def batchable(sloshes: list, scheme: str) -> bool:
@@ -217,6 +144,7 @@ class MechanicalBatch:
         self.wagon_frozen = self._bodies([s.wagon_frozen for s in sloshes])
         self.pivot_z, self.arm = np.asarray(pivot_z, float), np.asarray(arm, float)
         self.D, self.V = np.zeros((nw, k)), np.zeros((nw, k))
+        self.rise = [0.0] * nw
         self.pull()
 
     @staticmethod
@@ -243,10 +171,14 @@ class MechanicalBatch:
                           self.D, self.V, self.nm, self.M, self.LAM, self.ZETA, self.AX, self.PXE, self.CORR,
                           *self.frozen, *self.wagon_frozen, self.pivot_z, self.arm, _THB, self.naive)
         self.push(t0 + dt)
-        return out
+        self.rise = [s.surface_rise_ratio(first) for s, first in zip(self.sloshes, out[4], strict=True)]
+        for s, r in zip(self.sloshes, self.rise, strict=True):  # the models' linear-range record
+            s.max_rise = max(s.max_rise, r)
+        return out[:4]
 
     def loads(self, i: int, force: np.ndarray, moment: np.ndarray, centroid: np.ndarray) -> Loads:
         """Wagon i's ``Loads`` (with the model's d_* diagnostics) from the batch's arrays."""
         s = self.sloshes[i]
-        extra = {f"d_{'xy'[a]}{k + 1}": float(v) for k, (a, v) in enumerate(zip(s.axis, s.d, strict=True))}
+        extra = dict(zip(s._extra_names, s.d.tolist(), strict=True))
+        extra["surface_rise_ratio"] = self.rise[i]
         return Loads(np.array(force, float), np.array(moment, float), np.array(centroid, float), extra)

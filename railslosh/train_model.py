@@ -336,8 +336,15 @@ class TrainModel(TrainJacobian):
                 "vehicle_initial_wheel_loads_N": P0}
 
     def diagnostics(self) -> dict[str, float]:
-        """Nothing beyond the train's keys (the slosh models' own figures are per wagon)."""
-        return {}
+        """The largest ``max_surface_rise_ratio`` of the wagons' mechanical analogues (their
+        linear range, ``MechanicalModel.surface_rise_ratio``) and its vehicle (1-based); the
+        slosh models' other figures are per wagon and left out."""
+        rises = [(w.slosh.max_rise, i) for i, w in enumerate(self.wagons)
+                 if w is not None and hasattr(w.slosh, "max_rise")]
+        if not rises:
+            return {}
+        r, i = max(rises)
+        return {"max_surface_rise_ratio": float(r), "max_surface_rise_vehicle": i + 1}
 
     def sample(self) -> dict:
         """Named outputs now (``outputs.OUTPUTS``): the front vehicle's x, v, a, and per vehicle
@@ -350,8 +357,10 @@ class TrainModel(TrainJacobian):
         x, v, a = y[ix] - self.x0, y[iv], ydot[iv]
         P = np.full((n, 8), np.nan)
         F, M = np.full((n, 3), np.nan), np.full((n, 3), np.nan)
+        K = np.full((n, 9), np.nan)  # tank kinematics: g_eff, omega, alpha
         if self.iw:
-            Fr, Mr = tx.rigid_loads_all(self._packed_states(t, y, ydot), *self._frozen)
+            K[self.iw] = S = self._packed_states(t, y, ydot)
+            Fr, Mr = tx.rigid_loads_all(S, *self._frozen)
             for k in self._xk:  # the exchanging wagons: their liquid's loads
                 Fr[k], Mr[k] = self.wagons[self.iw[k]].load_vectors()
             F[self.iw], M[self.iw] = Fr, Mr
@@ -361,6 +370,7 @@ class TrainModel(TrainJacobian):
             P[self.iw] = contact.hertz_force(delta, self._CH[:, None, None]).reshape(-1, 8)
         return {"x": float(x[0]), "v": float(v[0]), "a": float(a[0]), "vehicle_x": x, "vehicle_v": v,
                 "vehicle_a": a, "vehicle_wheel_load": P, "vehicle_slosh_force": F, "vehicle_slosh_moment": M,
+                "vehicle_g_eff": K[:, 0:3], "vehicle_omega": K[:, 3:6], "vehicle_alpha": K[:, 6:9],
                 "coupler_force": np.array(ev.force, float), "coupler_stroke": np.array(s, float)}
 
     def checkpoint(self) -> dict:

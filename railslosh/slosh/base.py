@@ -115,7 +115,7 @@ def _cross(a, b):
 
 
 @njit(cache=True)
-def _mv(J, a):
+def mat_vec3(J, a):
     out = np.empty(3)
     for i in range(3):
         out[i] = J[i, 0] * a[0] + J[i, 1] * a[1] + J[i, 2] * a[2]
@@ -127,7 +127,7 @@ def rigid_load_arrays(mass, c, J, g_eff, w, al):
     """F = m (g_eff - alpha x c - omega x (omega x c)), M = c x F - (J alpha + omega x J omega)."""
     acc_rel = _cross(al, c) + _cross(w, _cross(w, c))
     force = mass * (g_eff - acc_rel)
-    moment = _cross(c, force) - (_mv(J, al) + _cross(w, _mv(J, w)))
+    moment = _cross(c, force) - (mat_vec3(J, al) + _cross(w, mat_vec3(J, w)))
     return force, moment
 
 

@@ -40,7 +40,7 @@ import numpy as np
 from scipy.linalg import expm
 
 from . import oscillators as osc
-from .base import Loads, RigidBody, SloshModel, TankMotion, TankState, cross, register, rigid_loads
+from .base import Loads, RigidBody, SloshModel, TankMotion, TankState, register, rigid_loads
 from .modal import ModalResult, compute_modes
 from .rigid import frozen_liquid, liquid_body
 
@@ -102,7 +102,6 @@ class MechanicalModel(SloshModel):
         self._extra_names = [f"d_{'xy'[a]}{i + 1}" for i, a in enumerate(self.axis)]
         self._rise_scale = self._surface_rise_scale(modal)
         self._lam_max = float(np.max(self.lam)) if self.lam.size else 0.0
-        self._corrected = bool(np.any(corr))
         self.ullage: float | None = None  # depth of the gas above the level, m (from_scenario sets it)
         self.max_rise = 0.0
         self._underdamped = bool(np.all(self.zeta < 1.0) and np.all(self.lam > 0.0))
@@ -187,13 +186,10 @@ class MechanicalModel(SloshModel):
 
     def advance(self, motion: TankMotion) -> Loads:
         if motion.dt > 0 and self.m.size:
-            w2max = self._lam_max * max(
-                float(motion.start.g_eff[2]), float(motion.end.g_eff[2]), 1e-12
-            )
-            nsub = max(1, math.ceil(motion.dt * math.sqrt(w2max) / (2 * math.pi) * 16))
-            h = motion.dt / nsub
             g0, g1 = np.asarray(motion.start.g_eff, float), np.asarray(motion.end.g_eff, float)
-            if self._underdamped and g0[2] > 0.0 and g1[2] > 0.0:  # every mode oscillates: the kernel
+            nsub = osc.n_substeps(float(motion.dt), self._lam_max, float(g0[2]), float(g1[2]))
+            h = motion.dt / nsub
+            if self._underdamped:  # every mode under-damped (or drifting freely): the kernel
                 self.d, self.v = osc.substeps(self.d, self.v, self.zeta, self.lam, self.axis, g0, g1,
                                               float(motion.dt), nsub)
                 nsub = 0
@@ -244,14 +240,9 @@ class MechanicalModel(SloshModel):
     def _loads(self, state: TankState) -> Loads:
         base = rigid_loads(self.frozen, state)
         g = np.asarray(state.g_eff, float)
-        dF, dM, first = osc.loads(self.m, self.d, self.v, self.zeta, self.lam, self.axis, self.pxe, g)
+        dF, dM, first = osc.loads(self.m, self.d, self.v, self.zeta, self.lam, self.axis, self.pxe,
+                                  self.static_corr, g)
         force, moment = base.force + dF, base.moment + dM
-        gz = float(g[2])
-        if gz > 0 and self._corrected:
-            res = self.static_corr * g / gz
-            res[2] = 0.0
-            moment += cross(res, g)
-            first = first + res
         mass = self.frozen.mass
         centroid = self.frozen.centroid + first / mass if mass > 0 else base.centroid
         extra = dict(zip(self._extra_names, self.d.tolist(), strict=True))

@@ -24,8 +24,16 @@ from numba import njit
 
 
 @njit(cache=True)
+def n_substeps(dt, lam_max, gz0, gz1):
+    """Sub-steps per exchange step: 16 per period of the fastest mode, at least 1."""
+    w2max = lam_max * max(gz0, gz1, 1e-12)
+    return max(1, math.ceil(dt * math.sqrt(w2max) / (2 * math.pi) * 16))
+
+
+@njit(cache=True)
 def substeps(d, v, zeta, lam, axis, g_start, g_end, dt, nsub):
-    """(d, v) after dt in nsub exact sub-steps (module doc); inputs are not changed."""
+    """(d, v) after dt in nsub exact sub-steps (module doc; zeta < 1; a mode with no restoring
+    force, w^2 = 0, drifts freely under the forcing); inputs are not changed."""
     d, v = d.copy(), v.copy()
     h = dt / nsub
     for k in range(nsub):
@@ -36,6 +44,10 @@ def substeps(d, v, zeta, lam, axis, g_start, g_end, dt, nsub):
             f0 = (1.0 - a0) * g_start[i] + a0 * g_end[i]
             f1 = (1.0 - a1) * g_start[i] + a1 * g_end[i]
             w2 = lam[n] * max(gz, 0.0)
+            if w2 <= 0.0:  # d'' = f0 + (f1 - f0) tau / h
+                slope = (f1 - f0) / h
+                d[n], v[n] = d[n] + v[n] * h + (0.5 * f0 + slope * h / 6) * h * h, v[n] + (f0 + 0.5 * slope * h) * h
+                continue
             w, z = math.sqrt(w2), zeta[n]
             B = (f1 - f0) / h / w2
             A = (f0 - 2.0 * z * w * B) / w2
@@ -60,8 +72,10 @@ def accelerations(d, v, zeta, lam, axis, g):
 
 
 @njit(cache=True)
-def loads(m, d, v, zeta, lam, axis, pxe, g):
-    """(dF, dM, first moment sum m d e) of the oscillators under g_eff = g (module doc)."""
+def loads(m, d, v, zeta, lam, axis, pxe, corr, g):
+    """(dF, dM, first) of the oscillators under g_eff = g (module doc), with the static
+    correction corr (kg m per unit tilt, x and y): its first moment corr g_h / g_z and moment
+    (corr g_h / g_z) x g added; first: the liquid's first moment about its rest (kg m)."""
     acc = accelerations(d, v, zeta, lam, axis, g)
     dF, dM, first = np.zeros(3), np.zeros(3), np.zeros(3)
     for n in range(d.shape[0]):
@@ -72,4 +86,8 @@ def loads(m, d, v, zeta, lam, axis, pxe, g):
         dF[i] -= m[n] * acc[n]
         dM += m[n] * d[n] * exg - m[n] * acc[n] * pxe[n]
         first[i] += m[n] * d[n]
+    if g[2] > 0.0 and (corr[0] != 0.0 or corr[1] != 0.0):
+        res = np.array([corr[0] * g[0] / g[2], corr[1] * g[1] / g[2], 0.0])
+        dM += np.array([res[1] * g[2] - res[2] * g[1], res[2] * g[0] - res[0] * g[2], res[0] * g[1] - res[1] * g[0]])
+        first += res
     return dF, dM, first
