@@ -97,14 +97,16 @@ def origin_acceleration_map(pivot_z: float, bogie_arm: float = 0.0) -> np.ndarra
 
 
 def instantaneous_added_mass(S: np.ndarray, pivot_z: float, bogie_arm: float = 0.0) -> np.ndarray:
-    """Added mass matrix (N_DOF, N_DOF) of a slosh remainder whose moment about O responds
-    instantly to g_eff (a quasi-static free surface): with S = dM_rem/dg_eff (kg m) and
-    g_eff = g_b - a_O, the remainder holds -S A_O q'' on the pitch and roll rows, which the
-    wagon takes into its mass matrix (M + A) q'' = Q instead of lagging it one exchange step."""
-    dM = S @ origin_acceleration_map(pivot_z, bogie_arm)  # -dM_rem/dq''
-    A = np.zeros((L.N_DOF, L.N_DOF))
-    A[L.THC], A[L.PHC] = dM[1], dM[0]
-    return A
+    """Added mass matrix (N_DOF, N_DOF) of a slosh remainder that responds instantly to g_eff:
+    with S = dR/dg_eff (3, 3: the moment about O, kg m, e.g. a quasi-static free surface; or
+    6, 3: force rows, kg, then moment rows) and g_eff = g_b - a_O, the remainder holds
+    -T S A_O q'' (T: tank loads to generalised forces), which the wagon takes into its mass
+    matrix (M + A) q'' = Q instead of lagging it one exchange step."""
+    S = np.asarray(S, float)
+    if S.shape[0] == 3:  # the moment alone
+        S = np.vstack([np.zeros((3, 3)), S])
+    T = np.column_stack([generalized_from_tank_loads(e[:3], e[3:], pivot_z, None, bogie_arm) for e in np.eye(6)])
+    return T @ S @ origin_acceleration_map(pivot_z, bogie_arm)  # minus dQ_rem / dq''
 
 
 def exchanged_load(slosh: SloshModel, loads: Loads, state: TankState, scheme: str) -> Loads:

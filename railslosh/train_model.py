@@ -219,6 +219,9 @@ class TrainModel(TrainJacobian):
         self._ix = np.array([o + (0 if w is None else L.X) for o, w in zip(self.off, self.wagons, strict=True)])
         self._xk = np.array([k for k, w in enumerate(ws) if w.exchanging], int)
         self._xw = [ws[k] for k in self._xk]
+        self._added = None  # the exchanging wagons' added masses (zero where a wagon has none)
+        if any(w.A is not None for w in self._xw):
+            self._added = np.array([np.zeros((N, N)) if w.A is None else w.A for w in self._xw])
         self._plain_ramp = all(w.w.wsp is None for w in self._xw)
         self._batch = None
         xs = [ws[k] for k in self._xk]
@@ -274,6 +277,9 @@ class TrainModel(TrainJacobian):
         """``_Wagon.exchange`` of every exchanging wagon in one call (``train_exchange``)."""
         Y = y[self._wsel].reshape(len(self.iw), 2 * N)[self._xk]
         F, Mo, C, Q = self._batch.advance(t0, dt, start, end, Y[:, [L.THC, L.PHC]])
+        if self._added is not None:  # the loads hold -A q'', which the wagons' M + A already have
+            acc = self._f_at(t0 + dt, y)[self._wsel].reshape(len(self.iw), 2 * N)[self._xk][:, N:]
+            Q = Q + np.einsum("kij,kj->ki", self._added, acc)
         bad = ~(np.all(np.isfinite(F), axis=1) & np.all(np.isfinite(Mo), axis=1))
         bad |= (np.max(np.abs(F), axis=1) > self._fbound) | (np.max(np.abs(Mo), axis=1) > self._mbound)
         for j, k in enumerate(self._xk):
@@ -302,9 +308,10 @@ class TrainModel(TrainJacobian):
         if self._batch is not None:
             self._exchange_batch(t0, dt, start, self._states, y)
             return
+        ydot = self._f_at(t1, y)
         for i, (o, w) in enumerate(zip(self.off, self.wagons, strict=True)):
             if w is not None and w.exchanging:
-                w.exchange(t0, dt, start[i], self._states[i], y[o:o + 2 * N])
+                w.exchange(t0, dt, start[i], self._states[i], y[o:o + 2 * N], ydot[o + N:o + 2 * N])
 
     # ------------------------------------------------------------------ the model protocol
     def events(self) -> dict[str, float | None]:

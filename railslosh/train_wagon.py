@@ -76,12 +76,16 @@ class _Wagon:
         self.grade = 0.0 if track is None else track.angle
         fr = self.slosh.wagon_frozen
         self.exchanging = self.slosh.exchanges or run.scheme == "naive"
-        w = WagonModel(p, contact, unit.brake, g, Cargo(fr.mass, fr.centroid, fr.inertia), track=track)
+        rest = TankState(cpl.gravity_vector(g, self.grade), np.zeros(3), np.zeros(3))
+        self.loads = self.slosh.initialize(rest, 0.0)
+        # the remainder's instantaneous response to g_eff in the mass matrix (docs/train.md, "Stability")
+        S = self.slosh.instantaneous_response(rest) if self.exchanging and run.scheme == "remainder" else None
+        self.A = None if S is None else cpl.instantaneous_added_mass(S, p.pivot_z, p.bogie_arm)
+        w = WagonModel(p, contact, unit.brake, g, Cargo(fr.mass, fr.centroid, fr.inertia), track=track,
+                       added_mass=self.A)
         if not (run.scheme == "remainder" or not self.exchanging):
             w = WagonModel(p, contact, unit.brake, g, None, creep_coefficient=w.f_creep, track=track)
         self.w = w
-        rest = TankState(cpl.gravity_vector(g, self.grade), np.zeros(3), np.zeros(3))
-        self.loads = self.slosh.initialize(rest, 0.0)
         self.ext = cpl.generalized_from_tank_loads(*self._exchanged(self.loads, rest), p.pivot_z, None, p.bogie_arm)
         w.ext = self.ext.copy()
         self.ext_prev = self.ext.copy()
@@ -135,8 +139,10 @@ class _Wagon:
         p = self.unit.wagon
         return cpl.tank_state_from_wagon(y, ydot, self.run.gravity, p.pivot_z, p.bogie_arm, self.grade)
 
-    def exchange(self, t0: float, dt: float, start: TankState, end: TankState, y: np.ndarray) -> None:
-        """Advance the liquid over the step and set the next step's load ramp."""
+    def exchange(self, t0: float, dt: float, start: TankState, end: TankState, y: np.ndarray,
+                 acc: np.ndarray) -> None:
+        """Advance the liquid over the step and set the next step's load ramp (``acc``: the
+        wagon's q'' in the train at the step's end, for the added mass ``A`` handed back)."""
         loads = self.slosh.advance(TankMotion(t0, dt, start, end))
         self.guard(loads, t0 + dt)
         self.loads = loads
@@ -144,6 +150,8 @@ class _Wagon:
         f, m = self._exchanged(loads, end)
         p = self.unit.wagon
         self.ext_prev, self.ext = self.ext, cpl.generalized_from_tank_loads(f, m, p.pivot_z, R, p.bogie_arm)
+        if self.A is not None:  # the loads hold -A q'', which the wagon's M + A already has
+            self.ext = self.ext + self.A @ acc
 
     def checkpoint(self) -> dict:
         r = self.w._ramp

@@ -309,3 +309,34 @@ def test_batched_mechanical_exchange_matches_the_per_wagon_path():
     assert la.extra.keys() == lb.extra.keys()
     np.testing.assert_allclose(la.centroid, lb.centroid, rtol=1e-10, atol=1e-12)
     np.testing.assert_allclose(fast.wagons[1].slosh.d, ref.wagons[1].slosh.d, rtol=1e-7, atol=1e-12)
+
+
+def test_mechanical_added_mass_is_the_sloshing_masses():
+    """The mechanical analogue's instantaneous response: its sloshing masses along x do not
+    follow the tank at once, a negative added mass -sum m_n on the wagon's x (exact: d_n''
+    holds e . g_eff with unit weight), and nothing on the lateral force of straight modes."""
+    m = build(scenario_from_dict({"slosh": {"model": "mechanical"},
+                                  "train": {"vehicles": [{"kind": "tank_wagon", "count": 2}]}}))[1]
+    w = m.wagons[0]
+    from railslosh.wagon import layout as L
+
+    sloshing = float(sum(mass for mass, a in zip(w.slosh.m, w.slosh.axis, strict=True) if a == 0))
+    assert sloshing > 0.1 * w.slosh.mass
+    assert w.A[L.X, L.X] == pytest.approx(-sloshing, rel=1e-6)
+    assert w.A[L.ZC, L.ZC] == pytest.approx(0.0, abs=1e-6 * sloshing)
+
+
+def test_lightly_damped_couplers_stay_stable_with_the_mechanical_liquid():
+    """3 wagons, 50 kN s/m couplings, emergency brake from 100 km/h: the explicit exchange of
+    the sloshing masses' instantaneous part diverged within 8 s (coupler force to 3.5 MN);
+    with it in the wagons' mass matrices the peak stays that of the well-damped train's order."""
+    from railslosh.simulation import simulate
+
+    sc = scenario_from_dict({"run": {"initial_speed": 27.78, "end_time": 9.0, **FAST}, "brake": {"kind": "pneumatic"},
+                             "slosh": {"model": "mechanical"}, "output": {"figures": False},
+                             "train": {"brake_propagation_speed": 250.0,
+                                       "vehicles": [{"kind": "tank_wagon", "count": 3}],
+                                       "coupling": {"kind": "linear", "stiffness": 5e6, "damping": 5e4}}})
+    s = simulate(sc).summary
+    assert s["complete"], s.get("error")
+    assert s["max_coupler_compression_N"] < 2e4

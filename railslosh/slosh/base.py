@@ -199,6 +199,14 @@ class SloshModel(ABC):
         follows g_eff with no delay (None: it does not; the wagon then needs no added mass)."""
         return None
 
+    def instantaneous_response(self, state: TankState) -> np.ndarray | None:
+        """dR/dg_eff (6, 3) of the remainder's force (rows 0-2, kg) and moment about O (rows 3-5,
+        kg m) at ``state``, the part that follows g_eff with no delay (None: none); by default
+        the moment of ``instantaneous_moment``. A train puts it in each wagon's mass matrix
+        (``coupling.instantaneous_added_mass``)."""
+        S = self.instantaneous_moment(state)
+        return None if S is None else np.vstack([np.zeros((3, 3)), S])
+
     def checkpoint(self) -> Any:
         """An object from which ``restore`` can put the model back to this state."""
         return None

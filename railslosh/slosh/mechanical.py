@@ -233,6 +233,25 @@ class MechanicalModel(SloshModel):
         v_new = np.where(w2 > 0, up1 + B, up1)
         self.d, self.v = d_new, v_new
 
+    def instantaneous_response(self, state: TankState) -> np.ndarray:
+        """dR/dg_eff (6, 3) of the remainder's force and moment at fixed oscillator states, by
+        central differences of ``_loads``: d_n'' holds e . g_eff, so the sloshing masses do not
+        follow the tank at once (their force -m_n d_n'' e is a negative added mass m_n along e,
+        and its moment about O one of m_n (p_n x e)). Lagged one exchange step between wagons
+        joined by couplers, that drives the couplers' modes unstable (docs/train.md)."""
+        g = np.asarray(state.g_eff, float)
+        eps = 1e-4 * float(np.linalg.norm(g))
+        S = np.zeros((6, 3))
+        for k in range(3):
+            dg = np.zeros(3)
+            dg[k] = eps
+            rem = []
+            for st in (TankState(g + s * dg, state.omega, state.alpha) for s in (1.0, -1.0)):
+                r = self.remainder(self._loads(st), st)
+                rem.append(np.concatenate([r.force, r.moment]))
+            S[:, k] = (rem[0] - rem[1]) / (2 * eps)
+        return S
+
     def accelerations(self, state: TankState) -> np.ndarray:
         """d_n'' of the oscillators under ``state``, m/s^2."""
         return osc.accelerations(self.d, self.v, self.zeta, self.lam, self.axis, np.asarray(state.g_eff, float))
