@@ -131,6 +131,20 @@ def rigid_load_arrays(mass, c, J, g_eff, w, al):
     return force, moment
 
 
+def g_eff_derivative(fn, state: TankState, rel_step: float = 1e-4) -> np.ndarray:
+    """d fn / d g_eff (k, 3) by central differences at ``state`` (fn: TankState -> (k,) array;
+    step rel_step |g_eff|, omega and alpha held)."""
+    g = np.asarray(state.g_eff, float)
+    eps = rel_step * float(np.linalg.norm(g))
+    S = []
+    for k in range(3):
+        dg = np.zeros(3)
+        dg[k] = eps
+        up, dn = (np.asarray(fn(TankState(g + s * dg, state.omega, state.alpha)), float) for s in (1.0, -1.0))
+        S.append((up - dn) / (2 * eps))
+    return np.column_stack(S)
+
+
 def rigid_loads(body: RigidBody, state: TankState) -> Loads:
     """Force and moment of a rigid body on the tank (Newton-Euler, see module docstring)."""
     c = body.centroid

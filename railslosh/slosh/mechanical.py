@@ -40,7 +40,7 @@ import numpy as np
 from scipy.linalg import expm
 
 from . import oscillators as osc
-from .base import Loads, RigidBody, SloshModel, TankMotion, TankState, register, rigid_loads
+from .base import Loads, RigidBody, SloshModel, TankMotion, TankState, g_eff_derivative, register, rigid_loads
 from .modal import ModalResult, compute_modes
 from .rigid import frozen_liquid, liquid_body
 
@@ -239,18 +239,11 @@ class MechanicalModel(SloshModel):
         follow the tank at once (their force -m_n d_n'' e is a negative added mass m_n along e,
         and its moment about O one of m_n (p_n x e)). Lagged one exchange step between wagons
         joined by couplers, that drives the couplers' modes unstable (docs/train.md)."""
-        g = np.asarray(state.g_eff, float)
-        eps = 1e-4 * float(np.linalg.norm(g))
-        S = np.zeros((6, 3))
-        for k in range(3):
-            dg = np.zeros(3)
-            dg[k] = eps
-            rem = []
-            for st in (TankState(g + s * dg, state.omega, state.alpha) for s in (1.0, -1.0)):
-                r = self.remainder(self._loads(st), st)
-                rem.append(np.concatenate([r.force, r.moment]))
-            S[:, k] = (rem[0] - rem[1]) / (2 * eps)
-        return S
+        def remainder(st: TankState) -> np.ndarray:
+            r = self.remainder(self._loads(st), st)
+            return np.concatenate([r.force, r.moment])
+
+        return g_eff_derivative(remainder, state)
 
     def accelerations(self, state: TankState) -> np.ndarray:
         """d_n'' of the oscillators under ``state``, m/s^2."""

@@ -24,7 +24,17 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..tank.base import REST, Compartment, Region, TankShape
-from .base import Loads, RigidBody, SloshModel, TankMotion, TankState, register, rigid_loads, without_roll_inertia
+from .base import (
+    Loads,
+    RigidBody,
+    SloshModel,
+    TankMotion,
+    TankState,
+    g_eff_derivative,
+    register,
+    rigid_loads,
+    without_roll_inertia,
+)
 from .rigid import frozen_liquid, liquid_body
 
 
@@ -169,15 +179,7 @@ class QuasiStaticModel(SloshModel):
         one exchange step late, its part -S a_O is an added mass that drives the car-body pitch
         about the pivot unstable; the coupled model puts it in the wagon's mass matrix."""
         saved = self.checkpoint()
-        g = np.asarray(state.g_eff, float)
-        eps = 1e-4 * float(np.linalg.norm(g))
-        S = np.zeros((3, 3))
-        for k in range(3):
-            dg = np.zeros(3)
-            dg[k] = eps
-            up, dn = (TankState(g + s * dg, state.omega, state.alpha) for s in (1.0, -1.0))
-            rem = [self.remainder(self.loads(st), st).moment for st in (up, dn)]
-            S[:, k] = (rem[0] - rem[1]) / (2 * eps)
+        S = g_eff_derivative(lambda st: self.remainder(self.loads(st), st).moment, state)
         self.restore(saved)
         return S
 
