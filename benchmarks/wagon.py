@@ -20,12 +20,13 @@ import railslosh
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "paper.toml"
 
 
-def timed(overrides: list[str]) -> tuple[float, float, dict]:
-    """(wall of build + run, wall of the time loop alone, summary)."""
+def timed(overrides: list[str], cpu: bool = False) -> tuple[float, float, dict]:
+    """(wall of build + run, or with ``cpu`` its CPU time; wall of the time loop alone; summary)."""
     sc = railslosh.load_scenario(EXAMPLE, overrides)
-    t0 = time.perf_counter()
+    clock = time.process_time if cpu else time.perf_counter
+    t0 = clock()
     res = railslosh.simulate(sc)
-    return time.perf_counter() - t0, res.summary["wall_time_s"], res.summary
+    return clock() - t0, res.summary["wall_time_s"], res.summary
 
 
 def main() -> None:
@@ -63,21 +64,13 @@ def pneumatic(repeat: int) -> None:
     dt = 0.01
     t_stop = math.ceil(first["stopping_time_s"] / dt) * dt
     for label, end in (("to standstill", t_stop), ("to 40 s", 40.0)):
-        runs = [timed_cpu([*PNEUMATIC, f"run.end_time={end:.2f}"]) for _ in range(repeat)]
+        runs = [timed([*PNEUMATIC, f"run.end_time={end:.2f}"], cpu=True) for _ in range(repeat)]
         loop = statistics.median(r[1] for r in runs)
         cpu = statistics.median(r[0] for r in runs)
         s = runs[0][2]
         print(f"  pneumatic 100 km/h {label:13s} {end:5.2f} s simulated: loop {loop:6.3f} s wall "
               f"({end / loop:5.1f}x real time), whole run {cpu:6.3f} s CPU, stop {s['stopping_distance_m']:.1f} m "
               f"at {s['stopping_time_s']:.2f} s, wagon steps {s['wagon_steps']}")
-
-
-def timed_cpu(overrides: list[str]) -> tuple[float, float, dict]:
-    """(CPU time of build + run, wall time of the time loop alone, summary)."""
-    sc = railslosh.load_scenario(EXAMPLE, overrides)
-    c0 = time.process_time()
-    res = railslosh.simulate(sc)
-    return time.process_time() - c0, res.summary["wall_time_s"], res.summary
 
 
 if __name__ == "__main__":

@@ -219,7 +219,7 @@ def train_units(plan: Plan) -> list:
     from .train_model import RigidUnit, TankWagonUnit
 
     sc = plan.scenario
-    entries = [(i, e) for i, e in enumerate(sc.train.vehicles or []) for _ in range(e.count)]
+    entries = sc.train.expanded()
     lengths = np.array([sc.wagon.length_over_buffers if e.kind == "tank_wagon" else e.length for _, e in entries])
     d = np.cumsum(lengths) - 0.5 * lengths
     c = sc.train.brake_propagation_speed

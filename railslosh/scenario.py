@@ -334,6 +334,10 @@ class TrainConfig(BaseModel):
     vehicles: list[TrainVehicleConfig] | None = Field(None, min_length=1, description="The vehicles front to rear, each {kind = 'tank_wagon', count, fill, density, viscosity, slosh_model, braked} or {kind = 'vehicle', mass, length, braked, brake_force}. Empty: no train (the single wagon).")
     coupling: TrainCouplingConfig = Field(default_factory=TrainCouplingConfig, description="The couplings.")
 
+    def expanded(self) -> list[tuple[int, TrainVehicleConfig]]:
+        """(entry index, entry) of every vehicle front to rear, each entry repeated ``count`` times."""
+        return [(i, e) for i, e in enumerate(self.vehicles or []) for _ in range(e.count)]
+
 
 class Scenario(BaseModel):
     """A complete railslosh scenario."""

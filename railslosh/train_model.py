@@ -273,12 +273,13 @@ class TrainModel(TrainJacobian):
         return [None if w is None or not (w.exchanging or everyone) else w.state(y[o:o + 2 * N], ydot[o:o + 2 * N])
                 for o, w in zip(self.off, self.wagons, strict=True)]
 
-    def _exchange_batch(self, t0: float, dt: float, start: np.ndarray, end: np.ndarray, y: np.ndarray) -> None:
+    def _exchange_batch(self, t0: float, dt: float, start: np.ndarray, end: np.ndarray, y: np.ndarray,
+                        ydot: np.ndarray) -> None:
         """``_Wagon.exchange`` of every exchanging wagon in one call (``train_exchange``)."""
         Y = y[self._wsel].reshape(len(self.iw), 2 * N)[self._xk]
         F, Mo, C, Q = self._batch.advance(t0, dt, start, end, Y[:, [L.THC, L.PHC]])
         if self._added is not None:  # the loads hold -A q'', which the wagons' M + A already have
-            acc = self._f_at(t0 + dt, y)[self._wsel].reshape(len(self.iw), 2 * N)[self._xk][:, N:]
+            acc = ydot[self._wsel].reshape(len(self.iw), 2 * N)[self._xk][:, N:]
             Q = Q + np.einsum("kij,kj->ki", self._added, acc)
         bad = ~(np.all(np.isfinite(F), axis=1) & np.all(np.isfinite(Mo), axis=1))
         bad |= (np.max(np.abs(F), axis=1) > self._fbound) | (np.max(np.abs(Mo), axis=1) > self._mbound)
@@ -304,11 +305,11 @@ class TrainModel(TrainJacobian):
         y = self.stepper.advance_to(t1)
         if not np.all(np.isfinite(y)):
             raise NumericalError("train state became NaN", t1, "lower run.exchange_step")
-        start, self._states = self._states, self._tank_states(t1, y)
-        if self._batch is not None:
-            self._exchange_batch(t0, dt, start, self._states, y)
-            return
         ydot = self._f_at(t1, y)
+        start, self._states = self._states, self._tank_states(t1, y, ydot=ydot)
+        if self._batch is not None:
+            self._exchange_batch(t0, dt, start, self._states, y, ydot)
+            return
         for i, (o, w) in enumerate(zip(self.off, self.wagons, strict=True)):
             if w is not None and w.exchanging:
                 w.exchange(t0, dt, start[i], self._states[i], y[o:o + 2 * N], ydot[o + N:o + 2 * N])

@@ -26,8 +26,7 @@ from .motion_table import write_motion_rows
 
 def wagon_entries(sc) -> list[tuple[int, object]]:
     """(vehicle index, its [train] entry) of every tank wagon, front to rear."""
-    entries = [e for e in (sc.train.vehicles or []) for _ in range(e.count)]
-    return [(k, e) for k, e in enumerate(entries) if e.kind == "tank_wagon"]
+    return [(k, e) for k, (_, e) in enumerate(sc.train.expanded()) if e.kind == "tank_wagon"]
 
 
 def write_oneway(ds, sc, out: Path) -> list[Path]:

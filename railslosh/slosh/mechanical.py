@@ -192,12 +192,12 @@ class MechanicalModel(SloshModel):
             if self._underdamped:  # every mode under-damped (or drifting freely): the kernel
                 self.d, self.v = osc.substeps(self.d, self.v, self.zeta, self.lam, self.axis, g0, g1,
                                               float(motion.dt), nsub)
-                nsub = 0
-            for k in range(nsub):
-                t0 = motion.t0 + k * h
-                s0, s1 = motion.at(t0), motion.at(t0 + h)
-                w2 = self._omega2(motion.at(t0 + 0.5 * h))
-                self._step(h, w2, self._forcing(s0), self._forcing(s1))
+            else:  # an over-damped mode: the general step, sub-step by sub-step
+                for k in range(nsub):
+                    t0 = motion.t0 + k * h
+                    s0, s1 = motion.at(t0), motion.at(t0 + h)
+                    w2 = self._omega2(motion.at(t0 + 0.5 * h))
+                    self._step(h, w2, self._forcing(s0), self._forcing(s1))
         self.t = motion.t0 + motion.dt
         self._last = self._loads(motion.end)
         self.max_rise = max(self.max_rise, self._last.extra["surface_rise_ratio"])

@@ -24,10 +24,12 @@ import math
 import numpy as np
 from numba import njit
 
+from ..integrators import FUSED
 from .kernels import ros23_step
 
-#: status codes of ``advance``
-OK, EVENT, STALLED, TOO_SMALL, REJECTED, NON_FINITE = 0, 1, 2, 3, 4, 5
+#: status codes of ``advance``: the protocol's three (``integrators.FUSED``), then the failures
+OK, EVENT, STALLED = FUSED["ok"], FUSED["event"], FUSED["stalled"]
+TOO_SMALL, REJECTED, NON_FINITE = 3, 4, 5
 MESSAGES = {TOO_SMALL: "step size too small", REJECTED: "too many rejected steps", NON_FINITE: "non-finite state"}
 
 
