@@ -50,3 +50,16 @@ vehicles = [{ kind = "vehicle", mass = 80000.0, length = 19.5 },
         assert s.run.mode == "prescribed" and s.motion.kind == "table" and s.slosh.model == "cfd"
         assert s.train.vehicles is None
     assert study.cases[0].scenario.liquid.fill == 0.5 and study.cases[2].scenario.liquid.fill == 0.3
+
+
+def test_overwrite_removes_a_trains_motion_tables(tmp_path):
+    """--overwrite of a train's run directory leaves no motion table or study of the old run
+    (a shorter train would otherwise sit beside a longer one's tank_motion_kk.csv), and nobody
+    else's file goes."""
+    from railslosh.io.outdir import remove_results
+
+    for n in ("summary.json", "tank_motion_02.csv", "tank_motion_17.csv", "oneway_cfd.toml", "oneway_base.toml",
+              "notes.txt", "tank_motion_notes.csv"):
+        (tmp_path / n).write_text("x")
+    remove_results(tmp_path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt", "tank_motion_notes.csv"]

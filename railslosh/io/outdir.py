@@ -30,7 +30,9 @@ from ..errors import ScenarioError
 LOCK = ".railslosh.lock"
 #: the files of a run directory (io/results.py, the checkpoint, a sweep case's extras)
 RUN_FILES = ("summary.json", "timeseries.nc", "timeseries.csv", "scenario.toml", "tank_motion.csv",
-             "error.txt", "case.json")
+             "error.txt", "case.json", "oneway_base.toml", "oneway_cfd.toml")
+#: a train's per-wagon motion tables (io/oneway.py)
+RUN_PATTERNS = ("tank_motion_[0-9][0-9]*.csv",)
 #: checkpoint names, this version's and the formats before and after it
 CHECKPOINTS = ("checkpoint.pkl", "checkpoint.npz", "checkpoint.h5")
 #: sub-folders a run writes, with the patterns of the files railslosh puts there
@@ -121,6 +123,8 @@ def remove_results(folder: Path, keep: tuple[str, ...] = ()) -> None:
     for n in RUN_FILES + checkpoint_names() + SWEEP_FILES:
         if n not in keep:
             _unlink(folder / n)
+    for p in _matches(folder, RUN_PATTERNS):
+        _unlink(p)
     for d, pats in RUN_SUBDIRS.items():
         for p in _matches(folder / d, pats):
             _unlink(p)
