@@ -6,9 +6,10 @@ fills and grids given. For each run: the largest |F_x| of a single exchange step
 m_f a (m_f the liquid mass, a = 0.49 m/s^2; the issue's bound is 2), where and when, the
 bubbles at the end and the largest gauge pressure, and per fill the successive-grid change of
 that largest force (the issue's bound at 95 %: 10 % between the two finest). Three exchange-
-step forces: the reported one (the wall integral at the end of the step plus the blend's
-correction C, cfd/model.py), the step mean (the wall integral averaged over the step's
-sub-steps plus C: the step's impulse over dt) and the momentum balance; and the largest 0.1 s
+step forces: the reported one (the wall integral averaged over the step's sub-steps plus the
+blend's correction C, cfd/model.py: the step's impulse over dt), the end-of-step value (the
+wall integral at the step's end plus C: what was reported before issue #13's change to step
+means) and the momentum balance; and the largest 0.1 s
 running mean of the reported force. ``--figure`` writes
 F_x(t) / (m_f a) of every run to a PNG (docs/figures/cfd_gas_95.png).
 
@@ -30,13 +31,13 @@ from railslosh.slosh.base import TankMotion
 A = 0.49
 STATS = {  # the largest |F_x| of: a single step (reported, step mean), the 0.1 s running mean
     "reported": lambda h: np.abs(h[:, 1]).max(),
-    "step mean": lambda h: np.abs(h[:, 2]).max(),
+    "end of step": lambda h: np.abs(h[:, 2]).max(),
     "0.1 s mean": lambda h: np.abs(np.convolve(h[:, 1], np.ones(10) / 10, "valid")).max(),
 }
 
 
 def run(cells: int, fill: float, end: float, decel: float, gas: str) -> dict:
-    """One braking run: rows (t, reported F_x, step-mean F_x, balance F_x) and the model."""
+    """One braking run: rows (t, reported F_x, end-of-step F_x, balance F_x) and the model."""
     sc = scenario_from_dict({
         "tank": {"shape": "cylinder", "length": 12.5, "radius": 1.285},
         "liquid": {"fill": fill, "density": 1000.0, "viscosity": 1e-3},
@@ -51,7 +52,7 @@ def run(cells: int, fill: float, end: float, decel: float, gas: str) -> dict:
         t0, t1 = i * dt, (i + 1) * dt
         ld = model.advance(TankMotion(t0, dt, mo.state(t0), mo.state(t1)))
         e = ld.extra
-        rows.append((t1, ld.force[0], ld.force[0] - e["wall_force_x"] + e["mean_force_x"], e["mb_force_x"]))
+        rows.append((t1, ld.force[0], ld.force[0] - e["mean_force_x"] + e["wall_force_x"], e["mb_force_x"]))
     return {"h": np.array(rows), "model": model}
 
 
@@ -73,7 +74,7 @@ def main() -> None:
                     continue
                 f, g, c = key.split("_")
                 hist[(float(f), g, int(c))] = (z[key], float(z[key + "_ma"]) if key + "_ma" in z.files else np.nan)
-    print("fill  gas        target   cells   max|F_x|/(m a)  at t s   peak/void  step mean  balance  bubbles"
+    print("fill  gas        target   cells   max|F_x|/(m a)  at t s   peak/void  step end   balance  bubbles"
           "  gauge max Pa  drift")
     for fill in a.fill:
         for gas in a.gas:

@@ -2,23 +2,28 @@
 
 ``advance(motion)`` runs the solver over one exchange step under the tank-frame motion
 (g_eff, omega, alpha interpolated linearly over the step, eq. 20) and returns the loads of
-the liquid on the tank at the end of the step: force, moment about O and the liquid
-centroid.
+the liquid on the tank over the step: force and moment about O (step means, below) and the
+liquid centroid at the step's end.
 
 The reported force and moment (``SolverSettings.reported_loads``, default ``"blend"``) are
-the wall-pressure + shear integral at the end of the step (eqs. 24-25, :mod:`.loads`) plus a
+the wall-pressure + shear integral (eqs. 24-25, :mod:`.loads`) averaged over the sub-steps plus a
 correction C that makes it converge to the momentum balance of the discrete liquid
 (:mod:`.balance`: the body force of eq. (20) minus the rate of change of the momentum and
 angular momentum the solver carries, over the step):
 
-    F = F_wall + C,    C <- C + dt / (tau + dt) (F_balance - F_wall,mean - C),
+    F = F_wall,mean + C,    C <- C + dt / (tau + dt) (F_balance - F_wall,mean - C),
 
-tau = ``balance_time`` (0.5 s), F_wall,mean the wall integral's sub-step mean over the step
-(the balance is a step mean too), C at the start the exact offset at rest. At rest the
-loads are the weight and its moment to round-off on any grid; in motion their time integral
-over more than tau is the discrete momentum's, while single steps keep the wall integral's
-smoothness (the balance jumps when cells change liquid/gas status). ``"balance"`` reports
-the balance itself, ``"wall"`` the bare wall integral. ``Loads.extra`` has every one:
+F_wall,mean the wall integral's mean over the step's sub-steps (the impulse the liquid gives
+the tank over the step, divided by dt: what the wagon, which holds the load constant over an
+exchange step, must receive; the balance is a step mean too), tau = ``balance_time`` (0.5 s),
+C at the start the exact offset at rest. At rest the loads are the weight and its moment to
+round-off on any grid; in motion their time integral over more than tau is the discrete
+momentum's, while single steps keep the wall integral's smoothness (the balance jumps when
+cells change liquid/gas status). Reporting the step mean rather than the value at the step's
+end keeps one-sub-step pressure spikes (a cell changing status at the roof of a near-full
+tank) from being sampled as the load of a whole exchange step (docs/cfd.md, "The air
+cushion"). ``"balance"`` reports the balance itself, ``"wall"`` the bare wall integral at the
+step's end. ``Loads.extra`` has every one:
 ``wall_force_*`` / ``wall_moment_*``, ``mean_force_*`` / ``mean_moment_*``,
 ``mb_force_*`` / ``mb_moment_*``, the shear force and the liquid volume.
 """
@@ -159,7 +164,8 @@ class CFDModel(SloshModel):
             return Loads(wall.force, wall.moment, wall.centroid, extra)
         if s.set.reported_loads == "balance":
             return Loads(F, M, wall.centroid, extra)
-        return Loads(wall.force + self._blend[:3], wall.moment + self._blend[3:], wall.centroid, extra)
+        base = np.concatenate([wall.force, wall.moment]) if mean is None else mean
+        return Loads(base[:3] + self._blend[:3], base[3:] + self._blend[3:], wall.centroid, extra)
 
     def checkpoint(self) -> Any:
         """Copy of the solver state."""
