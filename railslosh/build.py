@@ -180,9 +180,6 @@ def check_train(scenario: Scenario) -> None:
     if scenario.coupling.iterations != 1:
         raise ScenarioError("coupling.iterations", scenario.coupling.iterations,
                             "a train exchanges the liquid loads explicitly: 1")
-    if scenario.track.profile is not None:
-        raise ScenarioError("track.profile", "[...]", "a train runs on a constant track.gradient (the profile is "
-                            "for a single wagon so far); give track.gradient")
     if scenario.brake.wsp:
         raise ScenarioError("brake.wsp", True, "wheel-slide protection is for a single wagon so far: false in a train")
     models = registry()

@@ -159,7 +159,7 @@ class TrackConfig(BaseModel):
 
     model_config = _CFG
     gradient: float = Field(0.0, ge=-100, le=100, description="Constant gradient, per mille (m per km), positive uphill in the running direction; -100 .. 100. Gravity along the track, -g sin(atan(gradient / 1000)), acts on every body and on the liquid.")
-    profile: list[tuple[float, float]] | None = Field(None, description="Gradient profile instead of the constant gradient: points [distance along the track from the wagon's start, m; gradient, per mille, -100 .. 100], distances increasing; the gradient is linear between the points and held beyond the ends, and acts at the wagon's current position on the bodies and on the liquid. Empty: the constant gradient.")
+    profile: list[tuple[float, float]] | None = Field(None, description="Gradient profile instead of the constant gradient: points [distance along the track from the wagon's start (in a train: the front vehicle's; every vehicle feels the gradient where it is), m; gradient, per mille, -100 .. 100], distances increasing; the gradient is linear between the points and held beyond the ends, and acts at the wagon's current position on the bodies and on the liquid. Empty: the constant gradient.")
     resistance_a: float = Field(0.0, ge=0, description="Running resistance of the wagon, constant term A of A + B v + C v^2, N; >= 0 (opposes the motion).")
     resistance_b: float = Field(0.0, ge=0, description="Running resistance, linear term B, N s/m; >= 0.")
     resistance_c: float = Field(0.0, ge=0, description="Running resistance, quadratic (aerodynamic) term C, N s^2/m^2; >= 0.")

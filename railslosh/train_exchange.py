@@ -40,13 +40,13 @@ def _rot(th, ph):
 
 
 @njit(cache=True)
-def tank_states(Y, D, gravity, grade, pivot_z, arm, thb):
-    """Packed tank states (wagons, 9) of wagon states Y and derivatives D (wagons, 44)
-    (``coupling.tank_state_from_wagon``)."""
+def tank_states(Y, D, gravity, grades, pivot_z, arm, thb):
+    """Packed tank states (wagons, 9) of wagon states Y and derivatives D (wagons, 44), wagon i
+    on the gradient angle grades[i], rad (``coupling.tank_state_from_wagon``)."""
     n = Y.shape[1] // 2
     out = np.empty((Y.shape[0], 9))
-    gt = np.array([-gravity * math.sin(grade), 0.0, gravity * math.cos(grade)])
     for i in range(Y.shape[0]):
+        gt = np.array([-gravity * math.sin(grades[i]), 0.0, gravity * math.cos(grades[i])])
         th, ph = Y[i, _THC], Y[i, _PHC]
         acc = D[i, n:]
         R = _rot(th, ph)

@@ -36,6 +36,7 @@ from .train_wagon import RigidUnit, TankWagonUnit, _rhs_all, _Wagon
 from .wagon import brake as brk
 from .wagon import contact, kernels
 from .wagon import layout as L
+from .wagon.model import gradient_profile
 
 N = L.N_DOF
 __all__ = ["RigidUnit", "TankWagonUnit", "TrainModel"]  # the units live in train_wagon
@@ -59,10 +60,14 @@ class TrainModel(TrainJacobian):
         self.run, self.law, self.track, self.v_reg, self.brake_tau = run, law, track, v_reg, brake_tau
         self.n = len(units)
         self.grade = 0.0 if track is None else track.angle
+        self.profile = gradient_profile(track)  # (2, K): distance from the front vehicle's start, m; per mille
+        # each vehicle's start behind the front vehicle's (centre to centre), m
+        self.start_offset = np.concatenate(([0.0], np.cumsum([0.5 * (a.length + b.length)
+                                                              for a, b in zip(units[:-1], units[1:], strict=True)])))
         self.wagons: list[_Wagon | None] = []
         self.off, size = [], 0
-        for u in units:
-            wg = _Wagon(u, contact, run, track, buffer_z) if isinstance(u, TankWagonUnit) else None
+        for u, c in zip(units, self.start_offset, strict=True):
+            wg = _Wagon(u, contact, run, track, buffer_z, float(c)) if isinstance(u, TankWagonUnit) else None
             self.wagons.append(wg)
             self.off.append(size)
             size += 2 * N if wg is not None else 2
@@ -179,14 +184,25 @@ class TrainModel(TrainJacobian):
         self._last_cpl = (y.copy(), out)
         return out
 
-    def _rigid_forces(self, t: float, i: int, v: float) -> tuple[float, float]:
-        """Brake + gravity force on rigid vehicle i (N, positive forward) and d/dv."""
+    def angles(self, x: np.ndarray) -> np.ndarray:
+        """Gradient angle (rad, positive uphill) at track positions x (m from the front
+        vehicle's start; the constant gradient's without a profile)."""
+        if not self.profile.shape[1]:
+            return np.full(np.shape(x), self.grade)
+        return np.arctan(np.interp(x, self.profile[0], self.profile[1]) / 1000.0)
+
+    def _rigid_forces(self, t: float, i: int, v: float, x: float = 0.0) -> tuple[float, float]:
+        """Brake + gravity force on rigid vehicle i at track position x (m; its own start is at
+        -start_offset[i]) and speed v (N, positive forward) and d/dv (the profile's d/dx, of
+        order m g / 1000 per m of a gradient change over the train's length, is left out of the
+        Jacobian)."""
         u = self.units[i]
         frac = brk.fill_fraction(t, u.application_time, self.brake_tau, 0.0) if self.brake_tau > 0 else \
             float(t >= u.application_time)
         th = math.tanh(v / self.v_reg)
         fb = self.f_rigid[i] * frac
-        g = u.mass * self.run.gravity * math.sin(self.grade)
+        grade = self.grade if not self.profile.shape[1] else float(self.angles(x))
+        g = u.mass * self.run.gravity * math.sin(grade)
         return -fb * th - g, -fb * (1.0 - th * th) / self.v_reg
 
     def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
@@ -201,7 +217,7 @@ class TrainModel(TrainJacobian):
         for i in self._irigid:
             o = self.off[i]
             out[o] = y[o + 1]
-            out[o + 1] = (G[i] + self._rigid_forces(t, i, float(y[o + 1]))[0]) / self.units[i].mass
+            out[o + 1] = (G[i] + self._rigid_forces(t, i, float(y[o + 1]), float(y[o]))[0]) / self.units[i].mass
         out[self.iz:] = ev.rate.ravel()
         return out
 
@@ -260,8 +276,10 @@ class TrainModel(TrainJacobian):
         """Every wagon's tank state packed (wagons, 9: g_eff, omega, alpha; ``train_exchange``)."""
         ydot = self._f_at(t, y) if ydot is None else ydot
         nw = len(self.iw)
-        return tx.tank_states(y[self._wsel].reshape(nw, 2 * N), ydot[self._wsel].reshape(nw, 2 * N),
-                              self.run.gravity, self.grade, self._pz, self._arm, L.THETA_B)
+        Y = y[self._wsel].reshape(nw, 2 * N)
+        grades = self.angles(Y[:, L.X] - self.start_offset[self.iw])  # each wagon where it is on the track
+        return tx.tank_states(Y, ydot[self._wsel].reshape(nw, 2 * N), self.run.gravity, grades, self._pz,
+                              self._arm, L.THETA_B)
 
     def _tank_states(self, t: float, y: np.ndarray, everyone: bool = False,
                      ydot: np.ndarray | None = None) -> list[TankState | None] | np.ndarray:

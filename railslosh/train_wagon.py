@@ -5,6 +5,7 @@ Numba kernels ``wagon.kernels.rhs`` / ``jac`` over all wagons in one call."""
 from __future__ import annotations
 
 import copy
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -15,7 +16,7 @@ from .model import RunSettings
 from .slosh.base import Loads, SloshModel, TankMotion, TankState
 from .wagon import kernels
 from .wagon import layout as L
-from .wagon.model import Cargo, WagonModel
+from .wagon.model import Cargo, WagonModel, gradient_profile
 
 N = L.N_DOF
 
@@ -41,6 +42,14 @@ class RigidUnit:
     length: float
     brake_force: float | None
     application_time: float
+
+
+def shifted_track(track, offset: float):
+    """``track`` with its gradient profile (distances from the train front's start) seen from a
+    vehicle that starts ``offset`` m behind it: distances + offset (the same track)."""
+    if track is None or not getattr(track, "profile", None) or offset == 0.0:
+        return track
+    return track.model_copy(update={"profile": [(d + offset, g) for d, g in track.profile]})
 
 
 @njit(cache=True)
@@ -69,11 +78,16 @@ def _jac_all(t, Y, PF, QG, KT, CC, MI, EXT, DEXT, zw, phw, bw, thb):
 class _Wagon:
     """One tank wagon inside the train: its equations, liquid and exchanged load."""
 
-    def __init__(self, unit: TankWagonUnit, contact, run: RunSettings, track, buffer_z: float) -> None:
+    def __init__(self, unit: TankWagonUnit, contact, run: RunSettings, track, buffer_z: float,
+                 offset: float = 0.0) -> None:
         self.unit, self.slosh, self.run = unit, unit.slosh, run
         self._lazy = None
         p, g = unit.wagon, run.gravity
         self.grade = 0.0 if track is None else track.angle
+        track = shifted_track(track, offset)  # the profile from this wagon's start (``offset`` m behind the front's)
+        prof = gradient_profile(track)
+        if prof.shape[1]:  # the gradient where the wagon starts
+            self.grade = math.atan(float(np.interp(0.0, prof[0], prof[1])) / 1000.0)
         fr = self.slosh.wagon_frozen
         self.exchanging = self.slosh.exchanges or run.scheme == "naive"
         rest = TankState(cpl.gravity_vector(g, self.grade), np.zeros(3), np.zeros(3))
@@ -137,7 +151,8 @@ class _Wagon:
 
     def state(self, y: np.ndarray, ydot: np.ndarray) -> TankState:
         p = self.unit.wagon
-        return cpl.tank_state_from_wagon(y, ydot, self.run.gravity, p.pivot_z, p.bogie_arm, self.grade)
+        return cpl.tank_state_from_wagon(y, ydot, self.run.gravity, p.pivot_z, p.bogie_arm,
+                                         self.w.angle_at(float(y[L.X])))
 
     def exchange(self, t0: float, dt: float, start: TankState, end: TankState, y: np.ndarray,
                  acc: np.ndarray) -> None:

@@ -178,7 +178,6 @@ BAD = [
     ('train.vehicles=[{kind = "vehicle", length = 3.0}]', "train.vehicles[0]", "needs mass"),
     ('train.vehicles=[{kind = "tank_wagon", mass = 3.0}]', "train.vehicles[0]", "does not apply"),
     ('train.vehicles=[{kind = "tank_wagon"}]', "run.integrator = 'rk4'", "implicit"),
-    ('track.profile=[[0.0, 5.0], [100.0, -5.0]]', "track.profile", "constant track.gradient"),
     ("brake.wsp=true", "brake.wsp = True", "single wagon"),
 ]
 
