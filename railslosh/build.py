@@ -180,8 +180,6 @@ def check_train(scenario: Scenario) -> None:
     if scenario.coupling.iterations != 1:
         raise ScenarioError("coupling.iterations", scenario.coupling.iterations,
                             "a train exchanges the liquid loads explicitly: 1")
-    if scenario.brake.wsp:
-        raise ScenarioError("brake.wsp", True, "wheel-slide protection is for a single wagon so far: false in a train")
     models = registry()
     for i, v in enumerate(scenario.train.vehicles or []):
         if v.slosh_model is not None and v.slosh_model not in models:

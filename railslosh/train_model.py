@@ -239,6 +239,7 @@ class TrainModel(TrainJacobian):
         if any(w.A is not None for w in self._xw):
             self._added = np.array([np.zeros((N, N)) if w.A is None else w.A for w in self._xw])
         self._plain_ramp = all(w.w.wsp is None for w in self._xw)
+        self._wsp = any(w.w.wsp is not None for w in ws)
         self._batch = None
         xs = [ws[k] for k in self._xk]
         if tx.batchable([w.slosh for w in xs], self.run.scheme):
@@ -316,9 +317,22 @@ class TrainModel(TrainJacobian):
     def y(self) -> np.ndarray:
         return self.stepper.y
 
+    def _wsp_update(self, t: float, y: np.ndarray) -> None:
+        """Each wagon's wheel-slide protection sampled at t (``WagonModel.wsp_update``, as the
+        single wagon does at every exchange step) and its new valve commands into the stacked
+        kernel arguments."""
+        for k, i in enumerate(self.iw):
+            w = self.wagons[i]
+            if w.w.wsp is not None:
+                o = self.off[i]
+                w.w.wsp_update(t, y[o:o + 2 * N])
+                self._restack(k)
+
     def advance(self, dt: float) -> None:
         """Advance the train and every liquid from t to t + dt."""
         t0, t1 = self.t, self.t + dt
+        if self._wsp:
+            self._wsp_update(t0, self.y)
         self._set_ramps(t0, t1)
         y = self.stepper.advance_to(t1)
         if not np.all(np.isfinite(y)):

@@ -172,7 +172,8 @@ class _Wagon:
         r = self.w._ramp
         return {"ext": self.ext.copy(), "ext_prev": self.ext_prev.copy(), "wagon_ext": self.w.ext.copy(),
                 "ramp": None if r is None else (r[0], r[1], r[2].copy()), "loads": self.loads.to_data(),
-                "slosh": copy.deepcopy(self.slosh.checkpoint())}
+                "slosh": copy.deepcopy(self.slosh.checkpoint()),
+                "wsp": None if self.w.wsp is None else self.w.wsp.checkpoint()}
 
     def restore(self, c: dict) -> None:
         self.ext, self.ext_prev = np.array(c["ext"], float), np.array(c["ext_prev"], float)
@@ -181,3 +182,5 @@ class _Wagon:
         self.w._ramp = None if r is None else (r[0], r[1], np.array(r[2], float))
         self.loads = Loads.from_data(c["loads"])
         self.slosh.restore(copy.deepcopy(c["slosh"]))
+        if self.w.wsp is not None and c.get("wsp") is not None:
+            self.w.wsp.restore(c["wsp"])

@@ -178,7 +178,6 @@ BAD = [
     ('train.vehicles=[{kind = "vehicle", length = 3.0}]', "train.vehicles[0]", "needs mass"),
     ('train.vehicles=[{kind = "tank_wagon", mass = 3.0}]', "train.vehicles[0]", "does not apply"),
     ('train.vehicles=[{kind = "tank_wagon"}]', "run.integrator = 'rk4'", "implicit"),
-    ("brake.wsp=true", "brake.wsp = True", "single wagon"),
 ]
 
 

@@ -199,7 +199,9 @@ class SloshModel(ABC):
 
     @abstractmethod
     def advance(self, motion: TankMotion) -> Loads:
-        """Advance the liquid over ``motion`` and return its loads at the end of the step."""
+        """Advance the liquid over ``motion`` and return its loads for the step: at its end, or
+        (a model that sub-steps through pressure impulses, the CFD) the step's mean, which the
+        wagon holds over the next step."""
 
     def remainder(self, loads: Loads, state: TankState) -> Loads:
         """The part of ``loads`` not already carried by the frozen liquid in the wagon
