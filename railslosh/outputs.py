@@ -79,6 +79,9 @@ OUTPUTS: dict[str, Output] = {
     "vehicle_wheel_load": Output(("vehicle", "wheel"), "N", "wheel load per vehicle",
                                  "vertical wheel-rail contact force of each wheel of each tank wagon (NaN: a rigid "
                                  "vehicle)"),
+    "vehicle_wheelset_speed": Output(("vehicle", "wheelset"), "m s-1", "wheelset rolling speed per vehicle",
+                                     "rolling speed r_w beta' of each wheelset of each tank wagon (0: locked; NaN: a "
+                                     "rigid vehicle)"),
     "vehicle_slosh_force": Output(("vehicle", "axis"), "N", "slosh force per vehicle",
                                   "force of the liquid on each tank wagon's tank (tank frame, weight included; NaN: "
                                   "a rigid vehicle)"),

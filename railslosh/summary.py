@@ -62,11 +62,11 @@ SUMMARY: tuple[Key, ...] = (
     Key("interrupted", "interrupted", "", "bool", "present (true) when the run was stopped by Ctrl-C, SIGTERM or a wall-time limit"),
     Key("brake_kind", "brake", "", "str", "brake.kind: 'torque' (the paper's law) or 'pneumatic' (coupled runs)"),
     Key("max_cylinder_pressure_Pa", "max cylinder pressure", "Pa", "float", "the pneumatic brake's full cylinder pressure (load-dependent)"),
-    Key("wheels_locked", "wheels locked", "", "bool", "a wheelset rolled slower than 10 % of the wagon's speed while it moved (slip above 0.9)"),
-    Key("max_locked_time_s", "longest lock", "s", "float", "the longest time one wheelset stayed locked"),
-    Key("sliding_distance_m", "sliding distance", "m", "float", "the distance travelled while a wheelset was locked (the largest over the wheelsets)"),
-    Key("holding_capacity_per_mille", "holding capacity", "‰", "float", "the steepest gradient the fully applied brake holds at standstill (brake force and adhesion), per mille"),
-    Key("brake_holds_gradient", "brake holds gradient", "", "bool", "|track.gradient| is within the holding capacity"),
+    Key("wheels_locked", "wheels locked", "", "bool", "a wheelset rolled slower than 10 % of the wagon's speed while it moved (slip above 0.9); a train: any wagon's"),
+    Key("max_locked_time_s", "longest lock", "s", "float", "the longest time one wheelset stayed locked (a train: of any wagon)"),
+    Key("sliding_distance_m", "sliding distance", "m", "float", "the distance travelled while a wheelset was locked (the largest over the wheelsets, and a train's wagons)"),
+    Key("holding_capacity_per_mille", "holding capacity", "‰", "float", "the steepest gradient the fully applied brake holds at standstill (brake force and adhesion), per mille; a train: all its brakes over its whole weight"),
+    Key("brake_holds_gradient", "brake holds gradient", "", "bool", "|track.gradient| (a profile: its steepest point) is within the holding capacity"),
     Key("vehicles", "vehicles", "", "int", "number of vehicles of a train ([train]; null: the single wagon)"),
     Key("max_coupler_compression_N", "max coupler compression", "N", "float",
         "largest compressive coupler force (>= 0) over the couplings and samples of a train"),
@@ -191,7 +191,18 @@ def _brake(arrays: dict, info: dict) -> dict:
     from .wagon.outputs import locking
 
     out.update(info["brake"])
-    out.update(locking(arrays["time"], arrays["v"], arrays["wheelset_speed"], info["stop_speed_m_s"]))
+    if "wheelset_speed" in arrays:
+        out.update(locking(arrays["time"], arrays["v"], arrays["wheelset_speed"], info["stop_speed_m_s"]))
+        return out
+    roll, v = arrays.get("vehicle_wheelset_speed"), arrays.get("vehicle_v")  # a train: the worst wagon
+    if roll is None or v is None:
+        return out
+    figures = [locking(arrays["time"], v[:, i], roll[:, i], info["stop_speed_m_s"])
+               for i in range(roll.shape[1]) if np.isfinite(roll[:, i]).all()]
+    if figures:
+        out["wheels_locked"] = any(f["wheels_locked"] for f in figures)
+        out["max_locked_time_s"] = max(f["max_locked_time_s"] for f in figures)
+        out["sliding_distance_m"] = max(f["sliding_distance_m"] for f in figures)
     return out
 
 

@@ -59,6 +59,7 @@ class TrainModel(TrainJacobian):
             raise ScenarioError("train.vehicles", [], "must list at least one vehicle")
         self.run, self.law, self.track, self.v_reg, self.brake_tau = run, law, track, v_reg, brake_tau
         self.n = len(units)
+        self.contact, self.track = contact, track
         self.grade = 0.0 if track is None else track.angle
         self.profile = gradient_profile(track)  # (2, K): distance from the front vehicle's start, m; per mille
         # each vehicle's start behind the front vehicle's (centre to centre), m
@@ -370,10 +371,40 @@ class TrainModel(TrainJacobian):
             if w is not None:
                 P0[i] = w.w.wheel_loads(w.q_eq)
         liquid = sum(float(w.slosh.mass) for w in self.wagons if w is not None)
-        return {"dof_count": self.size, "liquid_mass_kg": liquid, "total_mass_kg": float(self.masses().sum()),
-                "initial_speed_m_s": self.run.initial_speed, "initial_wheel_loads_N": None,
-                "wagon_steps": self.stepper.steps, "stop_speed_m_s": self.run.stop_speed, "vehicles": self.n,
-                "vehicle_initial_wheel_loads_N": P0}
+        out = {"dof_count": self.size, "liquid_mass_kg": liquid, "total_mass_kg": float(self.masses().sum()),
+               "initial_speed_m_s": self.run.initial_speed, "initial_wheel_loads_N": None,
+               "wagon_steps": self.stepper.steps, "stop_speed_m_s": self.run.stop_speed, "vehicles": self.n,
+               "vehicle_initial_wheel_loads_N": P0}
+        if self.iw:
+            out["brake"] = self._holding()
+        return out
+
+    def _holding(self) -> dict:
+        """The train's brake figures: kind, the largest cylinder pressure, and the holding capacity
+        of the whole train (per mille): the sum of the wagons' holding forces (each limited by
+        adhesion, ``wagon.outputs.holding``) and the rigid vehicles' brake forces over the total
+        weight, against the steepest gradient of the track (the profile's, if any)."""
+        from .wagon.outputs import holding
+
+        gradient = 0.0 if self.track is None else self.track.gradient
+        if prof := getattr(self.track, "profile", None):
+            gradient = max((g for _, g in prof), key=abs)
+        angle = math.atan(gradient / 1000.0)
+        g = self.run.gravity
+        force = float(np.sum(self.f_rigid))
+        pressure = 0.0
+        for i in self.iw:
+            w = self.wagons[i].w
+            h = holding(w, self.contact.friction_coefficient, gradient, angle)
+            force += w.total_mass * g * math.sin(math.atan(h["holding_capacity_per_mille"] / 1000.0))
+            pressure = max(pressure, h.get("max_cylinder_pressure_Pa", 0.0))
+        weight = float(self.masses().sum()) * g
+        cap = 1000.0 * math.tan(math.asin(min(force / weight, 1.0)))
+        out = {"brake_kind": h["brake_kind"], "holding_capacity_per_mille": cap,
+               "brake_holds_gradient": bool(abs(gradient) <= cap)}
+        if h["brake_kind"] == "pneumatic":
+            out["max_cylinder_pressure_Pa"] = pressure
+        return out
 
     def diagnostics(self) -> dict[str, float]:
         """The largest ``max_surface_rise_ratio`` of the wagons' mechanical analogues (their
@@ -408,8 +439,13 @@ class TrainModel(TrainJacobian):
             lp = self._lp[:, None]  # WagonModel.wheel_loads of every wagon
             delta = np.stack([q[:, L.Z_W] - lp * q[:, L.PHI_W], q[:, L.Z_W] + lp * q[:, L.PHI_W]], axis=2)
             P[self.iw] = contact.hertz_force(delta, self._CH[:, None, None]).reshape(-1, 8)
+        roll = np.full((n, 4), np.nan)
+        for i in self.iw:
+            o, w = self.off[i], self.wagons[i]
+            roll[i] = y[o + N + L.BETA_W] * w.w.p.r_w
         return {"x": float(x[0]), "v": float(v[0]), "a": float(a[0]), "vehicle_x": x, "vehicle_v": v,
-                "vehicle_a": a, "vehicle_wheel_load": P, "vehicle_slosh_force": F, "vehicle_slosh_moment": M,
+                "vehicle_a": a, "vehicle_wheel_load": P, "vehicle_wheelset_speed": roll, "vehicle_slosh_force": F,
+                "vehicle_slosh_moment": M,
                 "vehicle_g_eff": K[:, 0:3], "vehicle_omega": K[:, 3:6], "vehicle_alpha": K[:, 6:9],
                 "coupler_force": np.array(ev.force, float), "coupler_stroke": np.array(s, float)}
 

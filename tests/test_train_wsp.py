@@ -65,3 +65,20 @@ def test_a_one_wagon_train_stops_where_the_single_wagon_does():
     single = railslosh.simulate(scenario_from_dict(_data(True, None))).summary
     train = railslosh.simulate(scenario_from_dict(_data(True, [{"kind": "tank_wagon"}]))).summary
     assert train["train_stopping_distance_m"] == pytest.approx(single["stopping_distance_m"], rel=0.01)
+
+
+def test_a_train_summary_gives_locking_and_the_whole_trains_holding_capacity():
+    """Without WSP the summary reports the worst wagon's lock (locked from about 1.8 s to the end at 3 s);
+    the holding capacity of a braked wagon pulling an unbraked 40 t vehicle is the single wagon's
+    holding force over the train's weight: sin(gamma_train) = sin(gamma_wagon) M_w / (M_w + 40 t)."""
+    s = railslosh.simulate(scenario_from_dict({**_data(False, [{"kind": "tank_wagon", "count": 2}]),
+                                               "run": {"initial_speed": V0, "end_time": 3.0, "exchange_step": 0.01,
+                                                       "gravity": G}})).summary
+    assert s["wheels_locked"] and 0.5 < s["max_locked_time_s"] < 3.0 and s["sliding_distance_m"] > 3.0
+    single = railslosh.simulate(scenario_from_dict({**_data(False, None), "run": {"end_time": 0.1}})).summary
+    veh = [{"kind": "tank_wagon"}, {"kind": "vehicle", "mass": 40000.0, "length": 12.0, "braked": False}]
+    train = railslosh.simulate(scenario_from_dict({**_data(False, veh), "run": {"end_time": 0.1}})).summary
+    mw = single["total_mass_kg"]
+    expect = np.sin(np.arctan(single["holding_capacity_per_mille"] / 1000.0)) * mw / (mw + 40000.0)
+    assert train["holding_capacity_per_mille"] == pytest.approx(1000.0 * np.tan(np.arcsin(expect)), rel=1e-12)
+    assert train["brake_kind"] == "pneumatic" and train["brake_holds_gradient"]
