@@ -23,7 +23,7 @@ from .outputs import loads_outputs, tank_state_outputs
 from .slosh.base import Loads, SloshModel, TankState, rigid_loads
 from .wagon import layout as L
 from .wagon.brake import cylinder_pressure_at
-from .wagon.model import Cargo, WagonModel, gradient_profile
+from .wagon.model import Cargo, WagonModel, gradient_profile, steepest_gradient
 
 N = L.N_DOF
 
@@ -221,11 +221,8 @@ class CoupledModel(CarriesLiquid):
                "total_mass_kg": float(self.wagon.total_mass), "initial_speed_m_s": self.run.initial_speed,
                "initial_wheel_loads_N": self.wagon.wheel_loads(self.q_eq), "wagon_steps": self.side.stepper.steps,
                "stop_speed_m_s": self.run.stop_speed}
-        gradient = 0.0 if self.track is None else self.track.gradient
-        angle = self.grade
-        if prof_max := getattr(self.track, "profile", None):  # the steepest gradient of the profile
-            gradient = max((g for _, g in prof_max), key=abs)
-            angle = math.atan(gradient / 1000.0)
+        gradient = steepest_gradient(self.track)  # a profile: its steepest point
+        angle = self.grade if not getattr(self.track, "profile", None) else math.atan(gradient / 1000.0)
         out["brake"] = holding(self.wagon, self.contact.friction_coefficient, gradient, angle)
         return out
 

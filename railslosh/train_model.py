@@ -36,7 +36,7 @@ from .train_wagon import RigidUnit, TankWagonUnit, _rhs_all, _Wagon
 from .wagon import brake as brk
 from .wagon import contact, kernels
 from .wagon import layout as L
-from .wagon.model import gradient_profile
+from .wagon.model import gradient_profile, steepest_gradient
 
 N = L.N_DOF
 __all__ = ["RigidUnit", "TankWagonUnit", "TrainModel"]  # the units live in train_wagon
@@ -59,7 +59,7 @@ class TrainModel(TrainJacobian):
             raise ScenarioError("train.vehicles", [], "must list at least one vehicle")
         self.run, self.law, self.track, self.v_reg, self.brake_tau = run, law, track, v_reg, brake_tau
         self.n = len(units)
-        self.contact, self.track = contact, track
+        self.contact = contact
         self.grade = 0.0 if track is None else track.angle
         self.profile = gradient_profile(track)  # (2, K): distance from the front vehicle's start, m; per mille
         # each vehicle's start behind the front vehicle's (centre to centre), m
@@ -386,9 +386,7 @@ class TrainModel(TrainJacobian):
         weight, against the steepest gradient of the track (the profile's, if any)."""
         from .wagon.outputs import holding
 
-        gradient = 0.0 if self.track is None else self.track.gradient
-        if prof := getattr(self.track, "profile", None):
-            gradient = max((g for _, g in prof), key=abs)
+        gradient = steepest_gradient(self.track)
         angle = math.atan(gradient / 1000.0)
         g = self.run.gravity
         force = float(np.sum(self.f_rigid))

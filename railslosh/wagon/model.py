@@ -41,6 +41,13 @@ def gradient_profile(track) -> np.ndarray:
     return np.ascontiguousarray(np.asarray(prof, float).T)
 
 
+def steepest_gradient(track) -> float:
+    """The track's constant gradient, or the steepest point of its profile (per mille; 0: no track)."""
+    if prof := getattr(track, "profile", None):
+        return float(max((g for _, g in prof), key=abs))
+    return 0.0 if track is None else float(track.gradient)
+
+
 @dataclass(frozen=True)
 class Cargo:
     """A rigid mass fixed to the car body: kg, centroid in the tank frame (m), inertia about it."""
