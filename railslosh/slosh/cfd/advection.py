@@ -20,7 +20,7 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def sh(i: int, j: int, k: int, d: int, s: int) -> tuple[int, int, int]:
     """(i, j, k) shifted by s along direction d."""
     if d == 0:
@@ -30,7 +30,7 @@ def sh(i: int, j: int, k: int, d: int, s: int) -> tuple[int, int, int]:
     return i, j, k + s
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def at_clamped(q: np.ndarray, i: int, j: int, k: int, e: int, s: int, d: int = 0, ymir: bool = False) -> float:
     """q (component d) at (i, j, k) shifted by s along e, clamped to the array (zero
     gradient); with ``ymir`` mirrored across the lower y boundary (v odd, u and w even)."""
@@ -50,14 +50,14 @@ def at_clamped(q: np.ndarray, i: int, j: int, k: int, e: int, s: int, d: int = 0
     return q[i, j, kk]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _vl(a: float, b: float) -> float:
     """van Leer limited slope from two one-sided differences."""
     p = a * b
     return 2.0 * p / (a + b) if p > 0.0 else 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def advection_term(
     d: int,
     q: np.ndarray,
@@ -98,7 +98,7 @@ def advection_term(
     return tot
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def velocity_at_face(d: int, e: int, vel: tuple[np.ndarray, np.ndarray, np.ndarray], i: int, j: int, k: int) -> float:
     """Component e of the velocity at the interior d-face (i, j, k): the face value for
     e == d, else the mean of the four nearest e-faces."""

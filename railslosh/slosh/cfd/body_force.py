@@ -19,7 +19,7 @@ from numba import njit
 from .advection import velocity_at_face
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _phi_c(om: np.ndarray, x: float, y: float, z: float) -> float:
     """Centrifugal potential -|omega x r|^2 / 2."""
     cx = om[1] * z - om[2] * y
@@ -28,7 +28,7 @@ def _phi_c(om: np.ndarray, x: float, y: float, z: float) -> float:
     return -0.5 * (cx * cx + cy * cy + cz * cz)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def body_term(
     d: int,
     vel: tuple[np.ndarray, np.ndarray, np.ndarray],

@@ -13,10 +13,12 @@ definite operator and CG applies. The iteration count does not grow with the gri
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 from numba import njit, prange
 
 from ...errors import NumericalError
+from .krylov import cg_direction, cg_update, dot, mask_inactive, max_abs
 
 DD_SCALE = 1.0  # coarse Dirichlet diagonal = DD_SCALE * sum over the children (measured best)
 
@@ -37,20 +39,22 @@ def box_sum(arr, a0, a1, b0, b1, c0, c1):
 @njit(inline="always")
 def neighbour_sum(x, cx, cy, cz, i, j, k, nx, ny, nz):
     """sum over the 6 faces of cell (i, j, k) of c_face * x_neighbour (the off-diagonal part of
-    the 7-point operator A x = diag x - sum c x_nb; closed or outer faces contribute 0)."""
+    the 7-point operator A x = diag x - sum c x_nb; closed or outer faces contribute 0).
+    Indexing is unsigned (no negative-index wraparound test per access)."""
+    iu, ju, ku = np.uint64(i), np.uint64(j), np.uint64(k)
     s = 0.0
     if i > 0:
-        s += cx[i, j, k] * x[i - 1, j, k]
+        s += cx[iu, ju, ku] * x[iu - 1, ju, ku]
     if i < nx - 1:
-        s += cx[i + 1, j, k] * x[i + 1, j, k]
+        s += cx[iu + 1, ju, ku] * x[iu + 1, ju, ku]
     if j > 0:
-        s += cy[i, j, k] * x[i, j - 1, k]
+        s += cy[iu, ju, ku] * x[iu, ju - 1, ku]
     if j < ny - 1:
-        s += cy[i, j + 1, k] * x[i, j + 1, k]
+        s += cy[iu, ju + 1, ku] * x[iu, ju + 1, ku]
     if k > 0:
-        s += cz[i, j, k] * x[i, j, k - 1]
+        s += cz[iu, ju, ku] * x[iu, ju, ku - 1]
     if k < nz - 1:
-        s += cz[i, j, k + 1] * x[i, j, k + 1]
+        s += cz[iu, ju, ku + 1] * x[iu, ju, ku + 1]
     return s
 
 
@@ -62,13 +66,14 @@ def apply_a(x: np.ndarray, cx: np.ndarray, cy: np.ndarray, cz: np.ndarray, diag:
         i = np.int64(i_)
         for j in range(ny):
             for k in range(nz):
-                dg = diag[i, j, k]
+                iu, ju, ku = np.uint64(i), np.uint64(j), np.uint64(k)
+                dg = diag[iu, ju, ku]
                 if dg == 0.0:
-                    out[i, j, k] = 0.0
+                    out[iu, ju, ku] = 0.0
                     continue
-                s = dg * x[i, j, k]
+                s = dg * x[iu, ju, ku]
                 s -= neighbour_sum(x, cx, cy, cz, i, j, k, nx, ny, nz)
-                out[i, j, k] = s
+                out[iu, ju, ku] = s
 
 
 @njit(parallel=True, cache=True)
@@ -87,13 +92,14 @@ def residual(
         i = np.int64(i_)
         for j in range(ny):
             for k in range(nz):
-                dg = diag[i, j, k]
+                iu, ju, ku = np.uint64(i), np.uint64(j), np.uint64(k)
+                dg = diag[iu, ju, ku]
                 if dg == 0.0:
-                    r[i, j, k] = 0.0
+                    r[iu, ju, ku] = 0.0
                     continue
-                s = dg * x[i, j, k]
+                s = dg * x[iu, ju, ku]
                 s -= neighbour_sum(x, cx, cy, cz, i, j, k, nx, ny, nz)
-                r[i, j, k] = b[i, j, k] - s
+                r[iu, ju, ku] = b[iu, ju, ku] - s
 
 
 @njit(parallel=True, cache=True)
@@ -113,12 +119,26 @@ def smooth(
         for j in range(ny):
             k0 = (color + i + j) % 2
             for k in range(k0, nz, 2):
-                dg = diag[i, j, k]
+                iu, ju, ku = np.uint64(i), np.uint64(j), np.uint64(k)
+                dg = diag[iu, ju, ku]
                 if dg == 0.0:
                     continue
-                s = b[i, j, k]
+                s = b[iu, ju, ku]
                 s += neighbour_sum(x, cx, cy, cz, i, j, k, nx, ny, nz)
-                x[i, j, k] = s / dg
+                x[iu, ju, ku] = s / dg
+
+
+@njit(parallel=True, cache=True)
+def smooth_first(x: np.ndarray, b: np.ndarray, diag: np.ndarray) -> None:
+    """The first red half-sweep from x = 0: x = b / diag where (i + j + k) % 2 == 0, x = 0
+    elsewhere (no neighbour is non-zero yet)."""
+    nx, ny, nz = x.shape
+    for i_ in prange(nx):
+        i = np.int64(i_)
+        for j in range(ny):
+            for k in range(nz):
+                dg = diag[i, j, k]
+                x[i, j, k] = b[i, j, k] / dg if (dg != 0.0 and (i + j + k) % 2 == 0) else 0.0
 
 
 @njit(cache=True)
@@ -218,92 +238,17 @@ def restrict(rf: np.ndarray, bc: np.ndarray, r0: int, r1: int, r2: int) -> None:
 def prolong_add(xf: np.ndarray, xc: np.ndarray, diagf: np.ndarray, r0: int, r1: int, r2: int, omega: float) -> None:
     """xf += omega xc of the parent cell (piecewise-constant prolongation, the transpose of
     :func:`restrict`, with the over-correction omega that compensates its weakness; Braess
-    1995), active cells only."""
+    1995), active cells only. Ratios 1 or 2 (the parent index is a shift, not a division)."""
     n0, n1, n2 = xf.shape
+    s0, s1, s2 = r0 - 1, r1 - 1, r2 - 1
     for a_ in prange(n0):
         a = np.int64(a_)
+        pa = a >> s0
         for b in range(n1):
+            pb = b >> s1
             for c in range(n2):
                 if diagf[a, b, c] != 0.0:
-                    xf[a, b, c] += omega * xc[a // r0, b // r1, c // r2]
-
-
-@njit(parallel=True, cache=True)
-def dot(a: np.ndarray, b: np.ndarray, part: np.ndarray) -> float:
-    """sum a * b (part: (n0,) scratch)."""
-    n0, n1, n2 = a.shape
-    for i_ in prange(n0):
-        i = np.int64(i_)
-        s = 0.0
-        for j in range(n1):
-            for k in range(n2):
-                s += a[i, j, k] * b[i, j, k]
-        part[i] = s
-    return part[:n0].sum()
-
-
-@njit(parallel=True, cache=True)
-def cg_update(x: np.ndarray, r: np.ndarray, p: np.ndarray, q: np.ndarray, alpha: float, part: np.ndarray) -> float:
-    """x += alpha p; r -= alpha q; return max |r|."""
-    n0, n1, n2 = x.shape
-    for i_ in prange(n0):
-        i = np.int64(i_)
-        m = 0.0
-        for j in range(n1):
-            for k in range(n2):
-                x[i, j, k] += alpha * p[i, j, k]
-                rv = r[i, j, k] - alpha * q[i, j, k]
-                r[i, j, k] = rv
-                if not (abs(rv) <= m):
-                    m = abs(rv)
-        part[i] = m
-    m = 0.0
-    for i in range(n0):
-        if not (part[i] <= m):
-            m = part[i]
-    return m
-
-
-@njit(parallel=True, cache=True)
-def cg_direction(p: np.ndarray, z: np.ndarray, beta: float) -> None:
-    """p = z + beta p."""
-    n0, n1, n2 = p.shape
-    for i_ in prange(n0):
-        i = np.int64(i_)
-        for j in range(n1):
-            for k in range(n2):
-                p[i, j, k] = z[i, j, k] + beta * p[i, j, k]
-
-
-@njit(parallel=True, cache=True)
-def max_abs(a: np.ndarray, part: np.ndarray) -> float:
-    """max |a| (NaN propagates)."""
-    n0, n1, n2 = a.shape
-    for i_ in prange(n0):
-        i = np.int64(i_)
-        m = 0.0
-        for j in range(n1):
-            for k in range(n2):
-                if not (abs(a[i, j, k]) <= m):
-                    m = abs(a[i, j, k])
-        part[i] = m
-    m = 0.0
-    for i in range(n0):
-        if not (part[i] <= m):
-            m = part[i]
-    return m
-
-
-@njit(cache=True)
-def mask_inactive(x: np.ndarray, diag: np.ndarray) -> None:
-    """x = 0 where the cell carries no unknown."""
-    n0, n1, n2 = x.shape
-    for i_ in range(n0):
-        i = np.int64(i_)
-        for j in range(n1):
-            for k in range(n2):
-                if diag[i, j, k] == 0.0:
-                    x[i, j, k] = 0.0
+                    xf[a, b, c] += omega * xc[pa, pb, c >> s2]
 
 
 # ------------------------------------------------------------------ the solver object
@@ -328,7 +273,8 @@ class _Level:
 class Poisson:
     """Multigrid hierarchy and PCG solver for a cell-centred 7-point SPD operator; level 0
     is filled by a subclass (:class:`.projection.GhostFluidPoisson`), then
-    :meth:`build_coarse`; ``solve`` runs PCG from a warm start."""
+    :meth:`build_coarse`; ``solve`` runs PCG from a warm start (``extrapolate``: the last
+    two solutions extrapolated linearly in t, which saves about one iteration in ten)."""
 
     def __init__(
         self,
@@ -339,6 +285,8 @@ class Poisson:
         theta_min: float = 1e-3,
         coarsest_cells: int = 64,
         over_correction: float = 1.0,
+        extrapolate: bool = True,
+        serial_cells: int = 8192,
     ) -> None:
         self.h = np.asarray(h, float)
         self.origin = np.zeros(3)  # lower corner of the grid, for messages
@@ -348,19 +296,25 @@ class Poisson:
         self.omega = over_correction
         self.nu = smooth_sweeps
         self.nc = coarse_sweeps
+        self.extrapolate = extrapolate
         self.levels = [_Level(n)]
         while int(np.prod(self.levels[-1].n)) > coarsest_cells and max(self.levels[-1].n) > 1:
             m = self.levels[-1].n
             ratio = tuple(2 if m[d] > 1 else 1 for d in range(3))
             self.levels[-1].ratio = ratio  # type: ignore[assignment]
             self.levels.append(_Level(tuple((m[d] + ratio[d] - 1) // ratio[d] for d in range(3))))  # type: ignore[arg-type]
+        # the levels below serial_cells run on one thread (a parallel launch costs more)
+        small = [q for q, L in enumerate(self.levels) if int(np.prod(L.n)) < serial_cells]
+        self.serial_from = small[0] if small else len(self.levels)
         self.tx = np.ones((n[0] + 1, n[1], n[2]))
         self.ty = np.ones((n[0], n[1] + 1, n[2]))
         self.tz = np.ones((n[0], n[1], n[2] + 1))
         self.p = np.zeros(n)
         self.q = np.zeros(n)
-        self.z = np.zeros(n)
         self.r = np.zeros(n)
+        self.z = np.zeros(n)
+        self.x_prev = np.zeros(n)
+        self.t_prev = (np.nan, np.nan)  # times of the last two solves
         self.part = np.zeros(max(n[0] + 1, 1))
         self.iterations = 0
         self.dirichlet = 0.0
@@ -378,13 +332,25 @@ class Poisson:
         apply_a(x, L0.cx, L0.cy, L0.cz, L0.diag, out)
 
     def _vcycle(self, lev: int, b: np.ndarray, x: np.ndarray) -> None:
+        if lev == self.serial_from and numba.get_num_threads() > 1:
+            before = numba.get_num_threads()
+            numba.set_num_threads(1)
+            try:
+                self._vcycle_level(lev, b, x)
+            finally:
+                numba.set_num_threads(before)
+        else:
+            self._vcycle_level(lev, b, x)
+
+    def _vcycle_level(self, lev: int, b: np.ndarray, x: np.ndarray) -> None:
         L = self.levels[lev]
         args = (L.cx, L.cy, L.cz, L.diag)
         if lev == len(self.levels) - 1:
             smooth_symmetric(x, b, *args, self.nc)
             return
-        x[:] = 0.0
-        for _ in range(self.nu):
+        smooth_first(x, b, L.diag)
+        smooth(x, b, *args, 1)
+        for _ in range(self.nu - 1):
             smooth(x, b, *args, 0)
             smooth(x, b, *args, 1)
         residual(x, b, *args, L.r)
@@ -400,6 +366,23 @@ class Poisson:
         """z = M^-1 r (one symmetric V-cycle)."""
         self._vcycle(0, r, z)
 
+    def _guess(self, x: np.ndarray, t: float) -> None:
+        """With ``extrapolate``: x (the last solution, at t2) += (t - t2) / (t2 - t1) (x - x(t1))."""
+        if not self.extrapolate:
+            return
+        t1, t2 = self.t_prev
+        if not t > t2:  # the first solve, or again at the same time: no history
+            np.copyto(self.x_prev, x)
+            self.t_prev = (np.nan, t)
+            return
+        if t2 > t1:
+            np.copyto(self.q, x)
+            x += (t - t2) / (t2 - t1) * (x - self.x_prev)
+            np.copyto(self.x_prev, self.q)
+        else:
+            np.copyto(self.x_prev, x)
+        self.t_prev = (t2, t)
+
     def solve(self, b: np.ndarray, x: np.ndarray, tol: float, maxit: int, t: float) -> int:
         """PCG for A x = b from the initial guess x until max |b - A x| <= tol. Raises
         NumericalError when ``maxit`` iterations do not reach ``tol``."""
@@ -410,6 +393,7 @@ class Poisson:
                 t,
                 "lower liquid.fill or refine the grid (slosh.cells) so that the top cells hold gas",
             )
+        self._guess(x, t)
         mask_inactive(x, L0.diag)
         r, z, p, q, part = self.r, self.z, self.p, self.q, self.part
         residual(x, b, L0.cx, L0.cy, L0.cz, L0.diag, r)

@@ -32,7 +32,7 @@ from .vof import EPS_F
 # ------------------------------------------------------------------ level-0 assembly
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _theta(
     f: np.ndarray,
     nrm: np.ndarray,
@@ -69,7 +69,7 @@ def _theta(
     return min(max(th, theta_min), 1.0)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _lower(d: int, a: int, b: int, c: int) -> tuple[int, int, int]:
     """The cell on the lower side (along d) of the d-face (a, b, c); the upper one is (a, b, c)."""
     if d == 0:
@@ -79,7 +79,7 @@ def _lower(d: int, a: int, b: int, c: int) -> tuple[int, int, int]:
     return a, b, c - 1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _surface_sum(
     cc: np.ndarray,
     ax: np.ndarray,

@@ -75,14 +75,14 @@ def redistribute(
     return left
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _room(fn: float, over: bool) -> float:
     """What a neighbour with fraction fn can take (over: free room 1 - fn) or give (its
     liquid fn), >= 0."""
     return max(1.0 - fn, 0.0) if over else max(fn, 0.0)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _open_nb(i: int, j: int, k: int, q: int, ax: np.ndarray, ay: np.ndarray, az: np.ndarray):  # noqa: ANN202
     """Neighbour q of (i, j, k) (see ``_nb``) and whether it is inside the grid behind an
     open face."""
@@ -92,7 +92,7 @@ def _open_nb(i: int, j: int, k: int, q: int, ax: np.ndarray, ay: np.ndarray, az:
     return a, b, c, ok
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _nb(i: int, j: int, k: int, q: int, ax: np.ndarray, ay: np.ndarray, az: np.ndarray):  # noqa: ANN202
     """Neighbour q (0..5: -x, +x, -y, +y, -z, +z) of cell (i, j, k) and the open fraction
     of the face between them."""

@@ -8,7 +8,7 @@ velocity, a symplectic-Euler coupling that keeps gravity waves neutrally stable)
 2. predictor u* on the fluid faces (:mod:`.momentum`: advection, viscosity, eq. 20 body
    force at the mid-step tank state);
 3. projection (:mod:`.projection`): ghost-fluid Poisson problem on the liquid cells,
-   MG-preconditioned CG warm-started from the previous pressure, u = u* - dt/rho G p;
+   MG-preconditioned CG warm-started from the last two pressures extrapolated in time, u = u* - dt/rho G p;
 4. extension of the velocity into the gas (:mod:`.extrapolation`);
 5. direction-split geometric VOF with the Weymouth-Yue correction (:mod:`.vof`), using the
    same c as the projection, so the liquid volume is conserved to the solver tolerance.
@@ -353,6 +353,22 @@ class CFDSolver(SolverReadout):
         if self.bubbles is not None:
             dt = min(dt, self.bubbles.dt_max)  # the gas springs (bubbles.py)
         return dt
+
+    def checkpoint(self) -> dict:
+        """A copy of the state, with the pressure history of the extrapolated warm start."""
+        saved = super().checkpoint()
+        saved["p_prev"] = self.poisson.x_prev.copy()
+        saved["t_prev"] = np.array(self.poisson.t_prev, float)
+        return saved
+
+    def restore(self, saved: dict) -> None:
+        """Return to a state from :meth:`checkpoint` (without a pressure history: none)."""
+        super().restore(saved)
+        if "p_prev" in saved:
+            self.poisson.x_prev[:] = saved["p_prev"]
+            self.poisson.t_prev = (float(saved["t_prev"][0]), float(saved["t_prev"][1]))
+        else:
+            self.poisson.t_prev = (np.nan, np.nan)
 
     def threads(self) -> int:
         """Numba threads for this grid: parallel kernels only pay off on large grids (a

@@ -16,7 +16,7 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def laplacian_term(d: int, q: np.ndarray, i: int, j: int, k: int, h: np.ndarray, ymir: bool = False) -> float:
     """lap(q) at the interior q-point (i, j, k) of component d, no-slip side walls (free
     slip on the lower y boundary with ``ymir``)."""

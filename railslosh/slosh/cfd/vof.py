@@ -159,12 +159,12 @@ def plane_alpha(n1: float, n2: float, n3: float, f: float) -> float:
     return a * s + shift
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _cl(i: int, n: int) -> int:
     return 0 if i < 0 else (n - 1 if i >= n else i)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _fv(f: np.ndarray, vol: np.ndarray, fc: float, i: int, j: int, k: int, i0: int, j0: int, k0: int) -> float:
     """f at (i, j, k); where that cell is solid, f extrapolated linearly along the
     differencing direction from (i0, j0, k0), the stencil's centre-row cell, and the cell
