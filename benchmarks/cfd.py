@@ -13,11 +13,13 @@ measured in the same run (numpy, arrays of 10x the last-level cache and of the g
 size), so that the gap to the bandwidth limit is a printed number.
 
 ``--baseline DIR`` runs the same benchmark on another copy of the source tree (e.g. an
-older commit unpacked with ``git archive``) in a subprocess, interleaved with this one, and
-prints the speed ratio: on a shared machine only ratios measured in the same run mean much.
+older commit unpacked with ``git archive``) and on this one, each in subprocesses alternated
+``--repeat`` times, and prints the speed ratios of the medians and of the best runs (per
+stage too): on a shared machine only ratios measured in the same run mean much, and the
+best run is the one least disturbed by the other jobs.
 
     python benchmarks/cfd.py [--cells 132352] [--runs 5] [--steps 20] [--threads 0]
-        [--tank cylinder] [--whole] [--gas void] [--baseline /tmp/old_tree]
+        [--tank cylinder] [--whole] [--gas void] [--baseline /tmp/old_tree [--repeat 2]]
 """
 
 from __future__ import annotations
@@ -113,6 +115,7 @@ def bench(grid: Grid, threads: int, runs: int, steps: int, gas: str) -> dict:
         "substeps": s.steps / (t / dt),
         "per_cell": per_cell,
         "stages": {k: float(np.median([q[k] for q in stages])) for k in stages[0]},
+        "stage_min": {k: float(min(q[k] for q in stages)) for k in stages[0]},
         "speed": float(np.median(speed)),
         "iterations": float(np.median(iters)),
         "drift": model.diagnostics()["liquid_volume_drift_rel"],
@@ -124,8 +127,8 @@ def report(name: str, r: dict, bw: float) -> None:
     pc = r["per_cell"]
     print(f"{name}: grid {tuple(r['n'])} = {r['cells']} cells, threads {r['threads']}, "
           f"sub-steps per exchange step {r['substeps']:.2f}")
-    print(f"  us per cell per time step (median of {len(pc)}): {np.median(pc):.3f} "
-          f"(runs: {', '.join(f'{x:.3f}' for x in pc)})")
+    print(f"  us per cell per time step (median of {len(pc)}): {np.median(pc):.3f}, min {min(pc):.3f} "
+          f"(runs: {', '.join(f'{x:.3f}' for x in pc)}; load average {os.getloadavg()[0]:.2f})")
     print(f"  pressure iterations per step (median): {r['iterations']:.2f}")
     print("    stage           us/cell/step   bytes/cell/step (model)   GB/s achieved   bound at copy bw")
     it = r["iterations"]
@@ -142,6 +145,17 @@ def report(name: str, r: dict, bw: float) -> None:
           f"at this phase's sub-step count; volume drift {r['drift']:.2e}")
 
 
+def _merge(rs: list[dict]) -> dict:
+    """One variant's figures from several processes: all runs pooled, medians of the rest."""
+    out = dict(rs[0])
+    out["per_cell"] = [x for r in rs for x in r["per_cell"]]
+    out["stage_min"] = {k: min(r["stage_min"][k] for r in rs) for k in rs[0]["stage_min"]}
+    out["stages"] = {k: float(np.median([r["stages"][k] for r in rs])) for k in rs[0]["stages"]}
+    out["speed"] = float(np.median([r["speed"] for r in rs]))
+    out["iterations"] = float(np.median([r["iterations"] for r in rs]))
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--cells", type=int, default=132352)
@@ -152,18 +166,26 @@ def main() -> None:
     ap.add_argument("--whole", action="store_true", help="also the whole tank (symmetry none)")
     ap.add_argument("--gas", default="void")
     ap.add_argument("--baseline", default=None, help="source tree of the code to compare with")
+    ap.add_argument("--repeat", type=int, default=2, help="with --baseline: alternated runs of each tree")
     ap.add_argument("--json", action="store_true", help="print only the result as JSON (for --baseline)")
     a = ap.parse_args()
     variants = [("mirror half", True)] + ([("whole tank", False)] if a.whole else [])
     res, base = {}, {}
+    if a.baseline:  # both trees in subprocesses, alternated: a shared host's load hits both alike
+        cmd = [sys.executable, os.path.abspath(__file__), "--json", "--cells", str(a.cells), "--runs",
+               str(a.runs), "--steps", str(a.steps), "--threads", str(a.threads), "--tank", a.tank]
+        here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+        got: dict[str, list[dict]] = {"base": [], "new": []}
+        for _ in range(a.repeat):
+            for key, tree in (("base", a.baseline), ("new", here)):
+                env = dict(os.environ, PYTHONPATH=os.path.abspath(tree))
+                out = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True,
+                                     cwd=os.path.abspath(tree)).stdout
+                got[key].append(json.loads(out.strip().splitlines()[-1]))
+        base["mirror half"] = _merge(got["base"])
+        res["mirror half"] = _merge(got["new"])
+        variants = variants[1:]
     for name, mirror in variants:
-        if a.baseline and mirror:
-            cmd = [sys.executable, os.path.abspath(__file__), "--json", "--cells", str(a.cells), "--runs",
-                   str(a.runs), "--steps", str(a.steps), "--threads", str(a.threads), "--tank", a.tank]
-            env = dict(os.environ, PYTHONPATH=os.path.abspath(a.baseline))
-            out = subprocess.run(cmd, env=env, capture_output=True,
-                                 text=True, check=True, cwd=os.path.abspath(a.baseline)).stdout
-            base[name] = json.loads(out.strip().splitlines()[-1])
         res[name] = bench(make_grid(a.tank, a.cells, mirror), a.threads, a.runs, a.steps, a.gas)
     if a.json:
         print(json.dumps(res["mirror half"]))
@@ -179,10 +201,13 @@ def main() -> None:
         if name in base:
             b = base[name]
             split = ", ".join(f"{k} {v:.3f}" for k, v in b["stages"].items())
-            print(f"  baseline stages, us/cell/step: {split}")
-            print(f"  baseline ({a.baseline}): {np.median(b['per_cell']):.3f} us/cell/step, "
-                  f"{b['iterations']:.2f} iterations/step, speed ratio new/baseline "
-                  f"{r['speed'] / b['speed']:.2f}x (simulated s per wall s)")
+            print(f"  baseline stages, us/cell/step (median): {split}")
+            split = ", ".join(f"{k} {b['stage_min'][k] / max(v, 1e-12):.2f}x" for k, v in r["stage_min"].items())
+            print(f"  stage speed-up new/baseline (best runs): {split}")
+            best = min(b["per_cell"]) / min(r["per_cell"])
+            print(f"  baseline ({a.baseline}): {np.median(b['per_cell']):.3f} us/cell/step "
+                  f"(min {min(b['per_cell']):.3f}), {b['iterations']:.2f} iterations/step, speed ratio "
+                  f"new/baseline {r['speed'] / b['speed']:.2f}x (medians), {best:.2f}x (best runs)")
     if "whole tank" in res:
         ratio = res["mirror half"]["speed"] / res["whole tank"]["speed"]
         print(f"mirror half / whole tank, simulated s per wall s: {ratio:.2f}x (same resolution)")
