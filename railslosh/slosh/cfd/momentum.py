@@ -99,3 +99,29 @@ def max_speed(q: np.ndarray, mask: np.ndarray, part: np.ndarray) -> float:
         if not (x <= r):
             r = x
     return r
+
+
+@njit(cache=True)
+def courant_rate(
+    u: np.ndarray,
+    v: np.ndarray,
+    w: np.ndarray,
+    mu: np.ndarray,
+    mv: np.ndarray,
+    mw: np.ndarray,
+    h: np.ndarray,
+) -> float:
+    """max over the cells of sum_d max(|q_d-|, |q_d+|) / h_d over the fluid faces of the cell
+    (the local Courant rate, 1/s; the caller checks the speeds for NaN first)."""
+    nx, ny, nz = mu.shape[0] - 1, mu.shape[1], mu.shape[2]
+    r = 0.0
+    for i in range(nx):
+        for j in range(ny):
+            for k in range(nz):
+                a = max(abs(u[i, j, k]) if mu[i, j, k] else 0.0, abs(u[i + 1, j, k]) if mu[i + 1, j, k] else 0.0)
+                b = max(abs(v[i, j, k]) if mv[i, j, k] else 0.0, abs(v[i, j + 1, k]) if mv[i, j + 1, k] else 0.0)
+                c = max(abs(w[i, j, k]) if mw[i, j, k] else 0.0, abs(w[i, j, k + 1]) if mw[i, j, k + 1] else 0.0)
+                x = a / h[0] + b / h[1] + c / h[2]
+                if not (x <= r):
+                    r = x
+    return r

@@ -14,8 +14,10 @@ velocity, a symplectic-Euler coupling that keeps gravity waves neutrally stable)
    same c as the projection, so the liquid volume is conserved to the solver tolerance.
 
 The sub-step is the largest that keeps the Courant number below ``cfl`` (sum over the
-directions), the explicit viscous number below 0.4 and dt below 0.5 sqrt(h/|g_eff|)
-(explicit free-surface gravity waves); an exchange step is split into equal sub-steps.
+directions of the largest speeds; ``courant = "local"``: the largest of the cells' own sums,
+the same bound in every cell), the explicit viscous number below 0.4 and dt below
+0.5 sqrt(h/|g_eff|) (explicit free-surface gravity waves); an exchange step is split into
+equal sub-steps.
 
 On a ``mirror_y`` grid (the half y >= 0 of a mirror-symmetric problem) the lower y boundary
 is a symmetry plane: v = 0 and no flux across it, free slip, mirrored stencils; the tank
@@ -41,7 +43,7 @@ from . import repair, vof
 from .bubbles import Bubbles
 from .extrapolation import extrapolate
 from .grid import Grid
-from .momentum import fluid_faces, max_speed, predict
+from .momentum import courant_rate, fluid_faces, max_speed, predict
 from .projection import GhostFluidPoisson, correct, dirichlet_rhs, divergence_rhs
 from .readout import SolverReadout
 
@@ -72,6 +74,7 @@ class SolverSettings:
     gas_min_cells: float = 4.0  # bubbles below this many cell volumes keep their pressure
     gas_theta_min: float = 0.05  # smallest interface distance with two bubble pressures (a film between is kicked)
     parallel_cells: int = 30000
+    courant: str = "sum"  # "sum": sum over d of max |u_d| / h_d; "local": max over cells of the cell's sum
 
 
 class CFDSolver(SolverReadout):
@@ -343,7 +346,7 @@ class CFDSolver(SolverReadout):
         sp = self.speeds()
         if not np.all(np.isfinite(sp)):
             self._raise_nonfinite()
-        rate = float(np.sum(sp / self.h))
+        rate = courant_rate(*self.vel, *self.mask, self.h) if s.courant == "local" else float(np.sum(sp / self.h))
         dt = s.cfl / rate if rate > 0 else math.inf
         if self.nu > 0:
             dt = min(dt, s.viscous_number / (2.0 * self.nu * float(np.sum(1.0 / self.h**2))))
@@ -356,19 +359,14 @@ class CFDSolver(SolverReadout):
 
     def checkpoint(self) -> dict:
         """A copy of the state, with the pressure history of the extrapolated warm start."""
-        saved = super().checkpoint()
-        saved["p_prev"] = self.poisson.x_prev.copy()
-        saved["t_prev"] = np.array(self.poisson.t_prev, float)
-        return saved
+        return {**super().checkpoint(), "p_prev": self.poisson.x_prev.copy(), "t_prev": np.array(self.poisson.t_prev)}
 
     def restore(self, saved: dict) -> None:
-        """Return to a state from :meth:`checkpoint` (without a pressure history: none)."""
+        """Return to a state from :meth:`checkpoint` (one without a pressure history: none)."""
         super().restore(saved)
         if "p_prev" in saved:
             self.poisson.x_prev[:] = saved["p_prev"]
-            self.poisson.t_prev = (float(saved["t_prev"][0]), float(saved["t_prev"][1]))
-        else:
-            self.poisson.t_prev = (np.nan, np.nan)
+        self.poisson.t_prev = tuple(float(t) for t in saved["t_prev"]) if "p_prev" in saved else (np.nan, np.nan)
 
     def threads(self) -> int:
         """Numba threads for this grid: parallel kernels only pay off on large grids (a
