@@ -224,10 +224,12 @@ class SolverReadout:
             "pressure_iterations": self.pressure_iterations,
             "liquid_cells": self.liquid_cells,
             "bubbles": self.bubbles.checkpoint() if self.bubbles is not None else None,
+            "p_prev": self.poisson.x_prev.copy(),  # the extrapolated warm start's pressure history
+            "t_prev": np.array(self.poisson.t_prev),
         }
 
     def restore(self, saved: dict) -> None:
-        """Return to a state from :meth:`checkpoint`."""
+        """Return to a state from :meth:`checkpoint` (older ones without the warm start's history too)."""
         for q, s in zip(self.vel, saved["vel"], strict=True):
             q[:] = s
         self.f[:] = saved["f"]
@@ -244,3 +246,6 @@ class SolverReadout:
         self.liquid_cells = saved["liquid_cells"]
         if self.bubbles is not None and saved.get("bubbles") is not None:
             self.bubbles.restore(saved["bubbles"])
+        if "p_prev" in saved:  # a checkpoint without a pressure history: the warm start has none
+            self.poisson.x_prev[:] = saved["p_prev"]
+        self.poisson.t_prev = tuple(float(t) for t in saved["t_prev"]) if "p_prev" in saved else (np.nan, np.nan)

@@ -13,11 +13,9 @@ velocity, a symplectic-Euler coupling that keeps gravity waves neutrally stable)
 5. direction-split geometric VOF with the Weymouth-Yue correction (:mod:`.vof`), using the
    same c as the projection, so the liquid volume is conserved to the solver tolerance.
 
-The sub-step is the largest that keeps the Courant number below ``cfl`` (sum over the
-directions of the largest speeds; ``courant = "local"``: the largest of the cells' own sums,
-the same bound in every cell), the explicit viscous number below 0.4 and dt below
-0.5 sqrt(h/|g_eff|) (explicit free-surface gravity waves); an exchange step is split into
-equal sub-steps.
+The sub-step keeps the Courant number below ``cfl`` (the sum over d of max |u_d| / h_d;
+``courant = "local"``: the largest of the cells' own sums), the viscous number below 0.4 and
+dt below 0.5 sqrt(h/|g_eff|) (gravity waves); an exchange step is split into equal sub-steps.
 
 On a ``mirror_y`` grid (the half y >= 0 of a mirror-symmetric problem) the lower y boundary
 is a symmetry plane: v = 0 and no flux across it, free slip, mirrored stencils; the tank
@@ -356,17 +354,6 @@ class CFDSolver(SolverReadout):
         if self.bubbles is not None:
             dt = min(dt, self.bubbles.dt_max)  # the gas springs (bubbles.py)
         return dt
-
-    def checkpoint(self) -> dict:
-        """A copy of the state, with the pressure history of the extrapolated warm start."""
-        return {**super().checkpoint(), "p_prev": self.poisson.x_prev.copy(), "t_prev": np.array(self.poisson.t_prev)}
-
-    def restore(self, saved: dict) -> None:
-        """Return to a state from :meth:`checkpoint` (one without a pressure history: none)."""
-        super().restore(saved)
-        if "p_prev" in saved:
-            self.poisson.x_prev[:] = saved["p_prev"]
-        self.poisson.t_prev = tuple(float(t) for t in saved["t_prev"]) if "p_prev" in saved else (np.nan, np.nan)
 
     def threads(self) -> int:
         """Numba threads for this grid: parallel kernels only pay off on large grids (a
