@@ -222,8 +222,7 @@ class CoupledModel(CarriesLiquid):
                "initial_wheel_loads_N": self.wagon.wheel_loads(self.q_eq), "wagon_steps": self.side.stepper.steps,
                "stop_speed_m_s": self.run.stop_speed}
         gradient = steepest_gradient(self.track)  # a profile: its steepest point
-        angle = self.grade if not getattr(self.track, "profile", None) else math.atan(gradient / 1000.0)
-        out["brake"] = holding(self.wagon, self.contact.friction_coefficient, gradient, angle)
+        out["brake"] = holding(self.wagon, self.contact.friction_coefficient, gradient, math.atan(gradient / 1000.0))
         return out
 
     def sample(self) -> dict:

@@ -384,24 +384,20 @@ class TrainModel(TrainJacobian):
         of the whole train (per mille): the sum of the wagons' holding forces (each limited by
         adhesion, ``wagon.outputs.holding``) and the rigid vehicles' brake forces over the total
         weight, against the steepest gradient of the track (the profile's, if any)."""
-        from .wagon.outputs import holding
+        from .wagon.outputs import holding_force
 
         gradient = steepest_gradient(self.track)
         angle = math.atan(gradient / 1000.0)
-        g = self.run.gravity
-        force = float(np.sum(self.f_rigid))
-        pressure = 0.0
-        for i in self.iw:
-            w = self.wagons[i].w
-            h = holding(w, self.contact.friction_coefficient, gradient, angle)
-            force += w.total_mass * g * math.sin(math.atan(h["holding_capacity_per_mille"] / 1000.0))
-            pressure = max(pressure, h.get("max_cylinder_pressure_Pa", 0.0))
-        weight = float(self.masses().sum()) * g
+        mu = self.contact.friction_coefficient
+        ws = [self.wagons[i].w for i in self.iw]
+        force = float(np.sum(self.f_rigid)) + sum(holding_force(w, mu, angle) for w in ws)
+        weight = float(self.masses().sum()) * self.run.gravity
         cap = 1000.0 * math.tan(math.asin(min(force / weight, 1.0)))
-        out = {"brake_kind": h["brake_kind"], "holding_capacity_per_mille": cap,
+        kind = ws[0].bc.kind
+        out = {"brake_kind": kind, "holding_capacity_per_mille": cap,
                "brake_holds_gradient": bool(abs(gradient) <= cap)}
-        if h["brake_kind"] == "pneumatic":
-            out["max_cylinder_pressure_Pa"] = pressure
+        if kind == "pneumatic":
+            out["max_cylinder_pressure_Pa"] = max(float(w.brake_params[1]) for w in ws)
         return out
 
     def diagnostics(self) -> dict[str, float]:

@@ -86,15 +86,10 @@ convertToMeters 1;
 vertices ((0 0 0) ({L} 0 0) ({L} {W2D} 0) (0 {W2D} 0) (0 0 {H}) ({L} 0 {H}) ({L} {W2D} {H}) (0 {W2D} {H}));
 blocks (hex (0 1 2 3 4 5 6 7) ({nx} 1 {nz}) simpleGrading (1 1 1));
 boundary (
-  walls {{ type wall; faces ((0 4 7 3) (1 2 6 5) (0 1 5 4) (3 7 6 2) (0 3 2 1) (4 5 6 7)); }}
+  walls {{ type wall; faces ((0 4 7 3) (1 2 6 5) (0 3 2 1) (4 5 6 7)); }}
+  frontAndBack {{ type empty; faces ((0 1 5 4) (3 7 6 2)); }}
 );
-""")
-    # the front/back y faces become empty patches: list them apart
-    bm = (case / "system/blockMeshDict").read_text().replace(
-        "walls { type wall; faces ((0 4 7 3) (1 2 6 5) (0 1 5 4) (3 7 6 2) (0 3 2 1) (4 5 6 7)); }",
-        "walls { type wall; faces ((0 4 7 3) (1 2 6 5) (0 3 2 1) (4 5 6 7)); }\n"
-        "  frontAndBack { type empty; faces ((0 1 5 4) (3 7 6 2)); }")
-    (case / "system/blockMeshDict").write_text(bm)
+""")  # the y faces are empty: one cell across, a 2-D flow
     ts = t_stop()
     dt_tab = 0.005
     rows = []

@@ -38,13 +38,20 @@ def locking(ts: np.ndarray, v: np.ndarray, roll: np.ndarray, stop_speed: float) 
     return {"wheels_locked": bool(locked.any()), "max_locked_time_s": longest, "sliding_distance_m": slide}
 
 
+def holding_force(wagon, friction_coefficient: float, angle: float) -> float:
+    """Longitudinal force the fully applied brake holds at standstill, N: the brake's holding
+    force, limited by adhesion mu W cos(angle) where the creep law saturates."""
+    F = brake.holding_force(wagon.brake_params, wagon.p.r_w)
+    if wagon.creep_law != "linear":
+        F = min(F, friction_coefficient * wagon.total_mass * wagon.g * math.cos(angle))
+    return F
+
+
 def holding(wagon, friction_coefficient: float, gradient: float, angle: float) -> dict:
     """Holding capacity of the fully applied brake on a gradient (per mille), whether it holds
     ``gradient`` (per mille; ``angle`` the same in rad), the brake kind and its cylinder pressure."""
     weight = wagon.total_mass * wagon.g
-    F = brake.holding_force(wagon.brake_params, wagon.p.r_w)
-    if wagon.creep_law != "linear":
-        F = min(F, friction_coefficient * weight * math.cos(angle))
+    F = holding_force(wagon, friction_coefficient, angle)
     cap = 1000.0 * math.tan(math.asin(min(F / weight, 1.0))) if weight > 0 else math.inf
     out = {"holding_capacity_per_mille": cap, "brake_holds_gradient": bool(abs(gradient) <= cap),
            "brake_kind": wagon.bc.kind}
