@@ -20,6 +20,7 @@ best run is the one least disturbed by the other jobs.
 
     python benchmarks/cfd.py [--cells 132352] [--runs 5] [--steps 20] [--threads 0]
         [--tank cylinder] [--whole] [--gas void] [--baseline /tmp/old_tree [--repeat 2]]
+        [--div-tol 1e-10] [--courant sum|local]   (settings of this tree's runs only)
 """
 
 from __future__ import annotations
@@ -82,11 +83,14 @@ def stream_copy(nbytes: int, reps: int = 7) -> float:
     return 2 * a.nbytes / best / 1e9
 
 
-def bench(grid: Grid, threads: int, runs: int, steps: int, gas: str) -> dict:
-    """Median figures of ``runs`` runs of ``steps`` exchange steps each (after a warm-up)."""
+def bench(grid: Grid, threads: int, runs: int, steps: int, gas: str, **opts) -> dict:
+    """Median figures of ``runs`` runs of ``steps`` exchange steps each (after a warm-up);
+    ``opts``: other SolverSettings (e.g. div_tol, courant)."""
     settings = SolverSettings(threads=threads or numba.config.NUMBA_NUM_THREADS)
     if hasattr(settings, "gas"):
         settings.gas = gas
+    for k, v in opts.items():
+        setattr(settings, k, v)
     model = CFDModel(grid, 0.5, 1000.0, 1e-3, G, settings=settings)
     model.initialize(state(0.0))
     dt = 0.01
@@ -168,7 +172,11 @@ def main() -> None:
     ap.add_argument("--baseline", default=None, help="source tree of the code to compare with")
     ap.add_argument("--repeat", type=int, default=2, help="with --baseline: alternated runs of each tree")
     ap.add_argument("--json", action="store_true", help="print only the result as JSON (for --baseline)")
+    ap.add_argument("--div-tol", type=float, default=None, help="SolverSettings.div_tol of this tree's runs")
+    ap.add_argument("--courant", default=None, help="SolverSettings.courant of this tree's runs")
     a = ap.parse_args()
+    opts = {k: v for k, v in (("div_tol", a.div_tol), ("courant", a.courant)) if v is not None}
+    mine = [f"--{k.replace('_', '-')}={v}" for k, v in opts.items()]
     variants = [("mirror half", True)] + ([("whole tank", False)] if a.whole else [])
     res, base = {}, {}
     if a.baseline:  # both trees in subprocesses, alternated: a shared host's load hits both alike
@@ -179,14 +187,15 @@ def main() -> None:
         for _ in range(a.repeat):
             for key, tree in (("base", a.baseline), ("new", here)):
                 env = dict(os.environ, PYTHONPATH=os.path.abspath(tree))
-                out = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True,
+                args = cmd + (mine if key == "new" else [])
+                out = subprocess.run(args, env=env, capture_output=True, text=True, check=True,
                                      cwd=os.path.abspath(tree)).stdout
                 got[key].append(json.loads(out.strip().splitlines()[-1]))
         base["mirror half"] = _merge(got["base"])
         res["mirror half"] = _merge(got["new"])
         variants = variants[1:]
     for name, mirror in variants:
-        res[name] = bench(make_grid(a.tank, a.cells, mirror), a.threads, a.runs, a.steps, a.gas)
+        res[name] = bench(make_grid(a.tank, a.cells, mirror), a.threads, a.runs, a.steps, a.gas, **opts)
     if a.json:
         print(json.dumps(res["mirror half"]))
         return

@@ -53,7 +53,7 @@ class RunawayGuard:
         if s is None or not hasattr(s, "stable_dt"):
             return
         self._speed(motion.t0)
-        dt = min(s.stable_dt(motion.start), s.stable_dt(motion.end))
+        dt = s.stable_dt(motion.start, motion.end)
         limit = getattr(getattr(s, "set", None), "max_substeps", 5000)
         if dt > 0 and motion.dt / dt > limit:
             raise NumericalError(

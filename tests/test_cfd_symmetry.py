@@ -14,7 +14,7 @@ import pytest
 
 from railslosh.scenario import TankConfig
 from railslosh.slosh.base import TankMotion, TankState
-from railslosh.slosh.cfd import CFDModel, box_grid
+from railslosh.slosh.cfd import CFDModel, SolverSettings, box_grid
 from railslosh.slosh.cfd.grid import tank_grid
 from railslosh.tank import build_tank
 
@@ -43,7 +43,8 @@ def test_mirror_cylinder_matches_whole_tank() -> None:
     edge = 2.0 * 1.285 / (2 * round(1.285 / edge))  # an even number of cells across y
     for mirror in (False, True):
         grid = tank_grid(tank, cell_size=edge, mirror_y=mirror)
-        res[mirror] = _run(CFDModel(grid, 0.5, 1000.0, 1e-3, G), 1.5)
+        # the two agree to the pressure tolerance: the tolerance before 2026-12 keeps this sharp
+        res[mirror] = _run(CFDModel(grid, 0.5, 1000.0, 1e-3, G, settings=SolverSettings(div_tol=1e-10)), 1.5)
         if mirror:
             assert grid.resolution_cells == 2 * grid.cells
     full, half = res[False], res[True]

@@ -200,6 +200,7 @@ def test_substep_guard_before_the_step(tmp_path, monkeypatch):
     slosh, model, _ = _cfd_guard(tmp_path)
     s = slosh.solver
     s.set.max_substeps = 20
+    s.set.courant = "sum"  # the Courant rate from speeds() alone (the local rule reads the faces)
     monkeypatch.setattr(s, "speeds", lambda: np.array([60.0, 0.0, 0.0]))  # CFL: 0.1 s needs ~45 sub-steps
     steps = s.steps
     with pytest.raises(NumericalError, match="sub-steps for one exchange step") as exc:

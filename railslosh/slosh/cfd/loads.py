@@ -24,13 +24,42 @@ P = int rho u dV (:mod:`.balance`, with the moment of momentum and the differenc
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from .wall_patch import cross, cut_patch, face_load, force_density, gas_wall
 
 
 @njit(cache=True)
+def wall_cells(vol: np.ndarray, ax: np.ndarray, ay: np.ndarray, az: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The cells that can carry a wall load: open (vol > 0) and cut (vol < 1) or with a
+    closed face. Returns (start (nx+1,), jk (M, 2)): the cells of slab i are
+    jk[start[i]:start[i+1]], in increasing (j, k). The grid is fixed, so this is built once."""
+    nx, ny, nz = vol.shape
+    start = np.zeros(nx + 1, np.int64)
+    jk = np.empty((vol.size, 2), np.int64)
+    m = 0
+    for i in range(nx):
+        start[i] = m
+        for j in range(ny):
+            for k in range(nz):
+                if vol[i, j, k] <= 0.0:
+                    continue
+                closed = (
+                    ax[i, j, k] <= 0.0 or ax[i + 1, j, k] <= 0.0 or ay[i, j, k] <= 0.0 or ay[i, j + 1, k] <= 0.0
+                    or az[i, j, k] <= 0.0 or az[i, j, k + 1] <= 0.0
+                )
+                if vol[i, j, k] < 1.0 or closed:
+                    jk[m, 0] = j
+                    jk[m, 1] = k
+                    m += 1
+    start[nx] = m
+    return start, jk[:m].copy()
+
+
+@njit(cache=True, parallel=True)
 def wall_loads(
+    start: np.ndarray,
+    jk: np.ndarray,
     f: np.ndarray,
     cc: np.ndarray,
     p: np.ndarray,
@@ -62,105 +91,107 @@ def wall_loads(
     there (``ay_mir`` (nx, nz); any array of that shape without ``ymir``). The result is
     then the half tank's; :func:`mirror_loads` adds the mirror image. ``pg``: the gauge
     pressure of the gas cells' bubbles (:mod:`.bubbles`; zeros for the void), acting on the
-    gas part (1 - f) of their walls at the wall's area centre."""
+    gas part (1 - f) of their walls at the wall's area centre. Only the cells of
+    :func:`wall_cells` (``start``, ``jk``) are visited: no other cell has a wall."""
     nx, ny, nz = f.shape
-    for i_ in range(nx):
+    for i_ in prange(nx):
         i = np.int64(i_)
         for q in range(9):
             part[i, q] = 0.0
         xc = lo[0] + (i + 0.5) * h[0]
-        for j in range(ny):
+        for m in range(start[i], start[i + 1]):
+            j = jk[m, 0]
+            k = jk[m, 1]
             yc = lo[1] + (j + 0.5) * h[1]
-            for k in range(nz):
-                fc = f[i, j, k]
-                if vol[i, j, k] <= 0.0:
-                    continue
-                zc = lo[2] + (k + 0.5) * h[2]
-                if pg[i, j, k] != 0.0 and not cc[i, j, k] and fc < 1.0:
-                    gas_wall(i, j, k, xc, yc, zc, (1.0 - fc) * pg[i, j, k], vol[i, j, k], ax, ay, az, h,
-                              ymir, ay_mir, part)
-                if fc <= 0.0:
-                    continue
-                # pressure reference: the cell itself or its deepest liquid neighbour
-                ri, rj, rk = -1, -1, -1
-                if cc[i, j, k]:
-                    ri, rj, rk = i, j, k
-                else:
-                    best = -1e300
-                    gx, gy, gz = force_density(xc, yc, zc, g, om, al)
-                    for e in range(3):
-                        for s in (-1, 1):
-                            a, b, c = i, j, k
-                            if e == 0:
-                                a += s
-                            elif e == 1:
-                                b += s
-                            else:
-                                c += s
-                            if a < 0 or b < 0 or c < 0 or a >= nx or b >= ny or c >= nz:
-                                continue
-                            if not cc[a, b, c]:
-                                continue
-                            gs = (gx, gy, gz)[e] * s * h[e]
-                            if gs > best:
-                                best = gs
-                                ri, rj, rk = a, b, c
-                if ri < 0:
-                    continue
-                rx = lo[0] + (ri + 0.5) * h[0]
-                ry = lo[1] + (rj + 0.5) * h[1]
-                rz = lo[2] + (rk + 0.5) * h[2]
-                fx, fy, fz = force_density(rx, ry, rz, g, om, al)
-                pref = p[ri, rj, rk]
-                full = vol[i, j, k] >= 1.0
-                if not full:
-                    cut_patch(i, j, k, pref, rx, ry, rz, fx, fy, fz, rho, vol[i, j, k], ax, ay, az, lo, h, ymir, ay_mir,
-                              part)
-                    continue
-                for d in range(3):
-                    if d == 0:
-                        am, ap = ax[i, j, k], ax[i + 1, j, k]
-                    elif d == 1:
-                        am, ap = ay[i, j, k], ay[i, j + 1, k]
-                    else:
-                        am, ap = az[i, j, k], az[i, j, k + 1]
-                    for side in range(2):
-                        sgn = -1.0 if side == 0 else 1.0
-                        closed = (am if side == 0 else ap) <= 0.0
-                        if not closed or (ymir and d == 1 and side == 0 and j == 0):
+            fc = f[i, j, k]
+            if vol[i, j, k] <= 0.0:
+                continue
+            zc = lo[2] + (k + 0.5) * h[2]
+            if pg[i, j, k] != 0.0 and not cc[i, j, k] and fc < 1.0:
+                gas_wall(i, j, k, xc, yc, zc, (1.0 - fc) * pg[i, j, k], vol[i, j, k], ax, ay, az, h,
+                          ymir, ay_mir, part)
+            if fc <= 0.0:
+                continue
+            # pressure reference: the cell itself or its deepest liquid neighbour
+            ri, rj, rk = -1, -1, -1
+            if cc[i, j, k]:
+                ri, rj, rk = i, j, k
+            else:
+                best = -1e300
+                gx, gy, gz = force_density(xc, yc, zc, g, om, al)
+                for e in range(3):
+                    for s in (-1, 1):
+                        a, b, c = i, j, k
+                        if e == 0:
+                            a += s
+                        elif e == 1:
+                            b += s
+                        else:
+                            c += s
+                        if a < 0 or b < 0 or c < 0 or a >= nx or b >= ny or c >= nz:
                             continue
-                        off = 0.5 * sgn * h[d]
-                        cx = xc + (off if d == 0 else 0.0)
-                        cy = yc + (off if d == 1 else 0.0)
-                        cz = zc + (off if d == 2 else 0.0)
-                        ld = face_load(pref, rx, ry, rz, fx, fy, fz, rho, cx, cy, cz, d, sgn, h)
-                        for q in range(6):
-                            part[i, q] += ld[q]
-                        # wall shear from the tangential velocity (uncut cells)
-                        if mu > 0.0:
-                            uc = (
-                                0.5 * (u[i, j, k] + u[i + 1, j, k]),
-                                0.5 * (v[i, j, k] + v[i, j + 1, k]),
-                                0.5 * (w[i, j, k] + w[i, j, k + 1]),
+                        if not cc[a, b, c]:
+                            continue
+                        gs = (gx, gy, gz)[e] * s * h[e]
+                        if gs > best:
+                            best = gs
+                            ri, rj, rk = a, b, c
+            if ri < 0:
+                continue
+            rx = lo[0] + (ri + 0.5) * h[0]
+            ry = lo[1] + (rj + 0.5) * h[1]
+            rz = lo[2] + (rk + 0.5) * h[2]
+            fx, fy, fz = force_density(rx, ry, rz, g, om, al)
+            pref = p[ri, rj, rk]
+            full = vol[i, j, k] >= 1.0
+            if not full:
+                cut_patch(i, j, k, pref, rx, ry, rz, fx, fy, fz, rho, vol[i, j, k], ax, ay, az, lo, h, ymir, ay_mir,
+                          part)
+                continue
+            for d in range(3):
+                if d == 0:
+                    am, ap = ax[i, j, k], ax[i + 1, j, k]
+                elif d == 1:
+                    am, ap = ay[i, j, k], ay[i, j + 1, k]
+                else:
+                    am, ap = az[i, j, k], az[i, j, k + 1]
+                for side in range(2):
+                    sgn = -1.0 if side == 0 else 1.0
+                    closed = (am if side == 0 else ap) <= 0.0
+                    if not closed or (ymir and d == 1 and side == 0 and j == 0):
+                        continue
+                    off = 0.5 * sgn * h[d]
+                    cx = xc + (off if d == 0 else 0.0)
+                    cy = yc + (off if d == 1 else 0.0)
+                    cz = zc + (off if d == 2 else 0.0)
+                    ld = face_load(pref, rx, ry, rz, fx, fy, fz, rho, cx, cy, cz, d, sgn, h)
+                    for q in range(6):
+                        part[i, q] += ld[q]
+                    # wall shear from the tangential velocity (uncut cells)
+                    if mu > 0.0:
+                        uc = (
+                            0.5 * (u[i, j, k] + u[i + 1, j, k]),
+                            0.5 * (v[i, j, k] + v[i, j + 1, k]),
+                            0.5 * (w[i, j, k] + w[i, j, k + 1]),
+                        )
+                        wgt = min(fc, 1.0) * mu * h[(d + 1) % 3] * h[(d + 2) % 3] / (0.5 * h[d])
+                        for e in range(3):
+                            if e == d:
+                                continue
+                            fs = wgt * uc[e]
+                            e0, e1, e2 = cross(
+                                cx,
+                                cy,
+                                cz,
+                                fs if e == 0 else 0.0,
+                                fs if e == 1 else 0.0,
+                                fs if e == 2 else 0.0,
                             )
-                            wgt = min(fc, 1.0) * mu * h[(d + 1) % 3] * h[(d + 2) % 3] / (0.5 * h[d])
-                            for e in range(3):
-                                if e == d:
-                                    continue
-                                fs = wgt * uc[e]
-                                e0, e1, e2 = cross(
-                                    cx,
-                                    cy,
-                                    cz,
-                                    fs if e == 0 else 0.0,
-                                    fs if e == 1 else 0.0,
-                                    fs if e == 2 else 0.0,
-                                )
-                                part[i, e] += fs
-                                part[i, 6 + e] += fs
-                                part[i, 3] += e0
-                                part[i, 4] += e1
-                                part[i, 5] += e2
+                            part[i, e] += fs
+                            part[i, 6 + e] += fs
+                            part[i, 3] += e0
+                            part[i, 4] += e1
+                            part[i, 5] += e2
     for q in range(9):
         out[q] = part[:, q].sum()
 

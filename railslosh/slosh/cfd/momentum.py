@@ -101,7 +101,7 @@ def max_speed(q: np.ndarray, mask: np.ndarray, part: np.ndarray) -> float:
     return r
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def courant_rate(
     u: np.ndarray,
     v: np.ndarray,
@@ -114,8 +114,10 @@ def courant_rate(
     """max over the cells of sum_d max(|q_d-|, |q_d+|) / h_d over the fluid faces of the cell
     (the local Courant rate, 1/s; the caller checks the speeds for NaN first)."""
     nx, ny, nz = mu.shape[0] - 1, mu.shape[1], mu.shape[2]
-    r = 0.0
-    for i in range(nx):
+    part = np.zeros(nx)
+    for i_ in prange(nx):
+        i = np.int64(i_)
+        r = 0.0
         for j in range(ny):
             for k in range(nz):
                 a = max(abs(u[i, j, k]) if mu[i, j, k] else 0.0, abs(u[i + 1, j, k]) if mu[i + 1, j, k] else 0.0)
@@ -124,4 +126,10 @@ def courant_rate(
                 x = a / h[0] + b / h[1] + c / h[2]
                 if not (x <= r):
                     r = x
+        part[i] = r
+    r = 0.0
+    for i in range(nx):
+        x = part[i]
+        if not (x <= r):
+            r = x
     return r

@@ -134,6 +134,7 @@ class SolverReadout:
         """Wall loads into out9 (pressure + shear force, moment, shear)."""
         g, om, al = self.kinematics(state)
         _loads.wall_loads(
+            *self.walls,
             self.f,
             self.liquid,
             self.p,
@@ -202,6 +203,7 @@ class SolverReadout:
             "us_per_cell_step": 1e6 * self.step_time / max(1, self.steps * cells),
             "pressure_iterations_mean": self.pressure_iterations / max(1, self.steps),
             "clipped_volume_rel": self.clipped / self.volume0 if self.volume0 > 0 else 0.0,
+            "tolerance_volume_rel": self.tolerance_volume / self.volume0 if self.volume0 > 0 else 0.0,
             "gas_bubbles": int(len(self.bubbles.V) - 1) if self.bubbles is not None else 0,
             "gas_gauge_max": float(np.abs(self.pg).max()) if self.bubbles is not None else 0.0,
         }
@@ -219,6 +221,7 @@ class SolverReadout:
             "steps": self.steps,
             "order": self._order,
             "clipped": self.clipped,
+            "tolerance_volume": self.tolerance_volume,
             "volume0": self.volume0,
             "mask": tuple(q.copy() for q in self.mask),  # fluid faces: speeds() / stable_dt() read them
             "pressure_iterations": self.pressure_iterations,
@@ -239,6 +242,7 @@ class SolverReadout:
         self.steps = saved["steps"]
         self._order = saved["order"]
         self.clipped = saved["clipped"]
+        self.tolerance_volume = float(saved.get("tolerance_volume", 0.0))
         self.volume0 = saved["volume0"]
         for q, s in zip(self.mask, saved["mask"], strict=True):
             q[:] = s

@@ -10,7 +10,7 @@ first moved to open neighbours (:func:`redistribute`), the rest is clipped
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 
 @njit(cache=True)
@@ -109,12 +109,12 @@ def _nb(i: int, j: int, k: int, q: int, ax: np.ndarray, ay: np.ndarray, az: np.n
     return i, j, k + 1, az[i, j, k + 1]
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def clip_fraction(f: np.ndarray, vol: np.ndarray, out: np.ndarray) -> float:
     """Clip f to [0, 1]; return the clipped liquid volume (in cell volumes, signed: > 0
     when liquid was removed). ``out`` (nx,) is scratch."""
     nx, ny, nz = f.shape
-    for i_ in range(nx):
+    for i_ in prange(nx):
         i = np.int64(i_)
         s = 0.0
         for j in range(ny):
@@ -130,7 +130,7 @@ def clip_fraction(f: np.ndarray, vol: np.ndarray, out: np.ndarray) -> float:
     return out[:nx].sum()
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def restore_volume(f: np.ndarray, vol: np.ndarray, amount: float, out: np.ndarray) -> float:
     """Add ``amount`` cell volumes of liquid (negative: remove) to the interface cells
     (0 < f < 1) in proportion to w = f (1 - f) vol: a displacement of the free surface
@@ -138,7 +138,8 @@ def restore_volume(f: np.ndarray, vol: np.ndarray, amount: float, out: np.ndarra
     kept in [0, 1] (what that cap refuses is returned: the amount that did not fit).
     ``out`` (nx,) is scratch."""
     nx, ny, nz = f.shape
-    for i in range(nx):
+    for i_ in prange(nx):
+        i = np.int64(i_)
         s = 0.0
         for j in range(ny):
             for k in range(nz):
@@ -150,8 +151,9 @@ def restore_volume(f: np.ndarray, vol: np.ndarray, amount: float, out: np.ndarra
     if total <= 0.0 or amount == 0.0:
         return amount
     scale = amount / total
-    placed = 0.0
-    for i in range(nx):
+    for i_ in prange(nx):
+        i = np.int64(i_)
+        placed = 0.0
         for j in range(ny):
             for k in range(nz):
                 v = f[i, j, k]
@@ -160,4 +162,5 @@ def restore_volume(f: np.ndarray, vol: np.ndarray, amount: float, out: np.ndarra
                     nv = min(max(v + dv, 0.0), 1.0)
                     placed += (nv - v) * vol[i, j, k]
                     f[i, j, k] = nv
-    return amount - placed
+        out[i] = placed
+    return amount - out[:nx].sum()

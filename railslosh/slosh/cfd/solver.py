@@ -13,8 +13,9 @@ velocity, a symplectic-Euler coupling that keeps gravity waves neutrally stable)
 5. direction-split geometric VOF with the Weymouth-Yue correction (:mod:`.vof`), using the
    same c as the projection, so the liquid volume is conserved to the solver tolerance.
 
-The sub-step keeps the Courant number below ``cfl`` (the sum over d of max |u_d| / h_d;
-``courant = "local"``: the largest of the cells' own sums), the viscous number below 0.4 and
+The sub-step keeps the Courant number below ``cfl`` (``courant = "local"``: the largest over
+the cells of the cell's own sum over d of |u_d| dt / h_d; ``"sum"``: the sum over d of the
+largest |u_d| dt / h_d anywhere), the viscous number below 0.4 and
 dt below 0.5 sqrt(h/|g_eff|) (gravity waves); an exchange step is split into equal sub-steps.
 
 On a ``mirror_y`` grid (the half y >= 0 of a mirror-symmetric problem) the lower y boundary
@@ -41,6 +42,7 @@ from . import repair, vof
 from .bubbles import Bubbles
 from .extrapolation import extrapolate
 from .grid import Grid
+from .loads import wall_cells
 from .momentum import courant_rate, fluid_faces, max_speed, predict
 from .projection import GhostFluidPoisson, correct, dirichlet_rhs, divergence_rhs
 from .readout import SolverReadout
@@ -53,7 +55,7 @@ class SolverSettings:
     cfl: float = 0.4
     advect: bool = True
     layers: int = 3
-    div_tol: float = 1e-10  # max |div u| dt per cell after the projection (fraction of a cell)
+    div_tol: float = 1e-9  # max |div u| dt per cell after the projection (fraction of a cell); its volume is put back
     maxit: int = 200
     max_substeps: int = 5000  # per exchange step: more means a CFL runaway
     gravity_number: float = 0.5
@@ -61,7 +63,7 @@ class SolverSettings:
     theta_min: float = 1e-6
     hysteresis: float = 0.1  # liquid cells turn gas below f = 0.5 - hysteresis
     redistribute: bool = True  # move f > 1 / f < 0 to neighbours before clipping
-    restore_volume: bool = True  # put the clipped volume back on the interface cells
+    restore_volume: bool = True  # put the clipped volume and the pressure tolerance's back on the interface cells
     mean_loads: bool = True  # also average the wall loads over the sub-steps (extra)
     threads: int = 0  # numba threads; 0: one below parallel_cells cells, else all
     reported_loads: str = "blend"  # "blend" (see model.py), "balance" or "wall"
@@ -72,7 +74,7 @@ class SolverSettings:
     gas_min_cells: float = 4.0  # bubbles below this many cell volumes keep their pressure
     gas_theta_min: float = 0.05  # smallest interface distance with two bubble pressures (a film between is kicked)
     parallel_cells: int = 30000
-    courant: str = "sum"  # "sum": sum over d of max |u_d| / h_d; "local": max over cells of the cell's sum
+    courant: str = "local"  # "local": max over cells of the cell's sum over d of |u_d| / h_d; "sum": sum of the maxima
 
 
 class CFDSolver(SolverReadout):
@@ -92,6 +94,7 @@ class CFDSolver(SolverReadout):
             np.ascontiguousarray(grid.ay_mirror, float) if self.mirror else np.zeros((n[0], n[2]))
         )
         self.fr = grid.fractions()
+        self.walls = wall_cells(np.ascontiguousarray(grid.vol), *self.fr)  # the cells with a wall (fixed)
         self.vol = np.ascontiguousarray(grid.vol)
         self.h = np.asarray(grid.h, float)
         self.lo = np.asarray(grid.lo, float)
@@ -113,8 +116,7 @@ class CFDSolver(SolverReadout):
         self.alpha = np.zeros(n)
         self.b = np.zeros(n)
         self.df = np.zeros(n)
-        self.part = np.zeros(n[0] + 1)
-        self.part9 = np.zeros((n[0], 9))
+        self.part, self.part9 = np.zeros(n[0] + 1), np.zeros((n[0], 9))
         self.part3 = np.zeros((n[0] + 1, 3))
         self.part12 = np.zeros((n[0] + 1, 12))
         self.out12 = np.zeros(12)
@@ -141,6 +143,8 @@ class CFDSolver(SolverReadout):
         self.stage_time = dict.fromkeys(("setup", "momentum", "projection", "extrapolation", "vof"), 0.0)
         self.pressure_iterations = 0
         self.clipped = 0.0
+        self.div_volume = 0.0  # volume the last projection's residual divergence adds in the VOF, cell volumes
+        self.tolerance_volume = 0.0  # their sum over the run (m^3, whole tank): what restore_volume put back
         self.liquid_cells = 0
         self.volume0 = 0.0
         self._order = 0
@@ -274,6 +278,8 @@ class CFDSolver(SolverReadout):
             dirichlet_rhs(self.liquid, self.pg, *self.fr, *self.poisson.thetas, self.poisson.k, self.b)
         tol = s.div_tol * self.rho * self.grid.cell_volume / dt**2
         self.poisson.solve(self.b, self.p, tol, s.maxit, self.t)
+        # D u = -(dt / rho) r after the correction, so the VOF's c_i D u dt adds -(dt^2 / rho) sum r
+        self.div_volume = -dt * dt / self.rho * float(self.poisson.r.sum()) / self.grid.cell_volume
         self.pressure_iterations += self.poisson.iterations
         if not update_velocity:
             return
@@ -313,8 +319,9 @@ class CFDSolver(SolverReadout):
         if self.set.redistribute:
             repair.redistribute(self.f, self.vol, *self.fr, self.df, 1e-12, 3)
         clipped = repair.clip_fraction(self.f, self.vol, self.part)
-        if self.set.restore_volume and clipped != 0.0:
-            clipped = repair.restore_volume(self.f, self.vol, clipped, self.part)
+        self.tolerance_volume += self.div_volume * self.grid.cell_volume * self.halves
+        if self.set.restore_volume and clipped != self.div_volume:
+            clipped = repair.restore_volume(self.f, self.vol, clipped - self.div_volume, self.part)
         self.clipped += clipped * self.grid.cell_volume * self.halves
         self.stage_time["vof"] += time.perf_counter() - t0
 
@@ -338,8 +345,9 @@ class CFDSolver(SolverReadout):
         """max |u_d| over the fluid faces, per direction (m/s)."""
         return np.array([max_speed(self.vel[d], self.mask[d], self.part) for d in range(3)])
 
-    def stable_dt(self, state: TankState) -> float:
-        """Largest sub-step allowed by the Courant, viscous and gravity-wave limits."""
+    def stable_dt(self, *states: TankState) -> float:
+        """Largest sub-step allowed by the Courant, viscous and gravity-wave limits under every
+        one of ``states`` (the velocity's limits are computed once)."""
         s = self.set
         sp = self.speeds()
         if not np.all(np.isfinite(sp)):
@@ -348,9 +356,10 @@ class CFDSolver(SolverReadout):
         dt = s.cfl / rate if rate > 0 else math.inf
         if self.nu > 0:
             dt = min(dt, s.viscous_number / (2.0 * self.nu * float(np.sum(1.0 / self.h**2))))
-        gm = float(np.linalg.norm(state.g_eff)) + float(np.linalg.norm(state.alpha)) * 10.0
-        if gm > 0:
-            dt = min(dt, s.gravity_number * math.sqrt(float(self.h.min()) / gm))
+        for state in states:
+            gm = float(np.linalg.norm(state.g_eff)) + float(np.linalg.norm(state.alpha)) * 10.0
+            if gm > 0:
+                dt = min(dt, s.gravity_number * math.sqrt(float(self.h.min()) / gm))
         if self.bubbles is not None:
             dt = min(dt, self.bubbles.dt_max)  # the gas springs (bubbles.py)
         return dt
@@ -388,7 +397,7 @@ class CFDSolver(SolverReadout):
         done = 0
         while t_end - self.t > 1e-12 * max(1.0, abs(t_end)):
             remaining = t_end - self.t
-            dtmax = min(self.stable_dt(motion.at(self.t)), self.stable_dt(motion.at(t_end)))
+            dtmax = self.stable_dt(motion.at(self.t), motion.at(t_end))
             nsub = max(1, math.ceil(remaining / dtmax - 1e-9))
             if done + nsub > self.set.max_substeps:
                 self._raise_runaway(dtmax)

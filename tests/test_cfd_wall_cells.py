@@ -1,0 +1,60 @@
+"""The wall loads visit only the cells of ``loads.wall_cells`` (open and cut, or with a closed
+face): the loads equal those of a scan over every cell (no cell that carries a wall load is
+left out), and ``stable_dt`` under several states is the smallest of its single-state values."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from railslosh.slosh.base import TankMotion, TankState
+from railslosh.slosh.cfd import CFDModel, tank_grid
+from railslosh.slosh.cfd import loads as _loads
+from railslosh.tank import CylinderTank
+
+G = 9.81
+
+
+def _every_cell(n: tuple[int, int, int]) -> tuple[np.ndarray, np.ndarray]:
+    nx, ny, nz = n
+    start = np.arange(nx + 1, dtype=np.int64) * ny * nz
+    j, k = np.meshgrid(np.arange(ny), np.arange(nz), indexing="ij")
+    jk = np.tile(np.stack([j.ravel(), k.ravel()], axis=1), (nx, 1)).astype(np.int64)
+    return start, jk
+
+
+def _braking_model(mirror: bool) -> CFDModel:
+    tank = CylinderTank(length=4.0, radius=1.0)
+    m = CFDModel(tank_grid(tank, cells=3000, mirror_y=mirror), 0.5, 1000.0, 1e-3, G)
+    m.initialize(TankState.at_rest(G))
+    st = TankState(np.array([-2.0, 0.0, G]), np.zeros(3), np.array([0.0, 0.05, 0.0]))
+    for i in range(30):  # a sloshing state: the surface crosses cut cells and wall faces
+        m.advance(TankMotion(0.02 * i, 0.02, st, st))
+    return m
+
+
+def _loads_over(s, start: np.ndarray, jk: np.ndarray, st: TankState) -> np.ndarray:
+    g, om, al = s.kinematics(st)
+    out = np.zeros(9)
+    _loads.wall_loads(start, jk, s.f, s.liquid, s.p, *s.vel, s.vol, *s.fr, s.lo, s.h, s.rho, s.mu, g, om, al,
+                      s.part9, out, s.mirror, s.ay_mir, s.pg)
+    return out
+
+
+def test_wall_cells_carry_every_wall_load() -> None:
+    st = TankState(np.array([-2.0, 0.0, G]), np.array([0.0, 0.1, 0.0]), np.array([0.0, 0.05, 0.0]))
+    for mirror in (False, True):
+        s = _braking_model(mirror).solver
+        start, jk = s.walls
+        assert start[-1] == len(jk) < int((s.vol > 0).sum())  # fewer cells than the open ones
+        full = _loads_over(s, *_every_cell(s.grid.n), st)
+        listed = _loads_over(s, start, jk, st)
+        assert abs(full[0]) > 100.0 and abs(full[2]) > 1e4  # a real braking load
+        np.testing.assert_allclose(listed, full, rtol=1e-13, atol=1e-9 * np.abs(full).max())
+
+
+def test_stable_dt_under_several_states() -> None:
+    s = _braking_model(False).solver
+    a = TankState(np.array([-2.0, 0.0, G]), np.zeros(3), np.zeros(3))
+    b = TankState(np.array([-30.0, 0.0, G]), np.zeros(3), np.array([0.0, 2.0, 0.0]))
+    assert s.stable_dt(a, b) == min(s.stable_dt(a), s.stable_dt(b))
+    assert s.stable_dt(b) < s.stable_dt(a)  # the gravity-wave limit of the stronger state binds
