@@ -1,6 +1,7 @@
 """The wall loads visit only the cells of ``loads.wall_cells`` (open and cut, or with a closed
 face): the loads equal those of a scan over every cell (no cell that carries a wall load is
-left out), and ``stable_dt`` under several states is the smallest of its single-state values."""
+left out), ``stable_dt`` under several states is the smallest of its single-state values, and
+the face speeds keep a NaN."""
 
 from __future__ import annotations
 
@@ -58,3 +59,18 @@ def test_stable_dt_under_several_states() -> None:
     b = TankState(np.array([-30.0, 0.0, G]), np.zeros(3), np.array([0.0, 2.0, 0.0]))
     assert s.stable_dt(a, b) == min(s.stable_dt(a), s.stable_dt(b))
     assert s.stable_dt(b) < s.stable_dt(a)  # the gravity-wave limit of the stronger state binds
+
+
+def test_max_speed_keeps_a_nan() -> None:
+    """A non-finite face speed anywhere is reported as NaN (it was lost when a finite face
+    followed it in the same slab), so stable_dt raises instead of stepping on."""
+    from railslosh.slosh.cfd.momentum import max_speed
+
+    q = np.zeros((3, 4, 5))
+    mask = np.ones(q.shape, np.uint8)
+    q[1, 2, 3] = 0.5
+    assert max_speed(q, mask, np.zeros(3)) == 0.5
+    for where in ((1, 0, 0), (1, 3, 4), (0, 0, 0), (2, 3, 4)):
+        qq = q.copy()
+        qq[where] = np.nan
+        assert np.isnan(max_speed(qq, mask, np.zeros(3))), where

@@ -119,17 +119,23 @@ def liquid_moments(
                 out[7] += m * x * y
                 out[8] += m * x * z
                 out[9] += m * y * z
-                c = [x, y, z]
+                c0, c1, c2 = x, y, z  # scalars, not a list: a list is a heap allocation per cell
                 if fc < 1.0 - EPS_F:
                     a0, a1, a2 = abs(nrm[0, i, j, k]), abs(nrm[1, i, j, k]), abs(nrm[2, i, j, k])
                     d = 0 if (a0 >= a1 and a0 >= a2) else (1 if a1 >= a2 else 2)
                     nd = nrm[d, i, j, k]
                     if nd != 0.0:
-                        c[d] -= np.sign(nd) * 0.5 * (1.0 - fc) * h[d]
+                        sh = np.sign(nd) * 0.5 * (1.0 - fc) * h[d]
+                        if d == 0:
+                            c0 -= sh
+                        elif d == 1:
+                            c1 -= sh
+                        else:
+                            c2 -= sh
                 out[0] += m
-                out[1] += m * c[0]
-                out[2] += m * c[1]
-                out[3] += m * c[2]
+                out[1] += m * c0
+                out[2] += m * c1
+                out[3] += m * c2
 
 
 def unfold_mirror(P: np.ndarray, Q: np.ndarray, S: np.ndarray) -> None:

@@ -18,12 +18,12 @@ from .body_force import body_term
 from .viscosity import laplacian_term
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def fluid_faces(d: int, cc: np.ndarray, afrac: np.ndarray, mask: np.ndarray) -> None:
     """mask = 1 on open interior d-faces with a liquid cell (cc = 1) on either side."""
     n0, n1, n2 = mask.shape
     nd = cc.shape[d]
-    for a_ in range(n0):
+    for a_ in prange(n0):
         a = np.int64(a_)
         for b in range(n1):
             for c in range(n2):
@@ -79,24 +79,24 @@ def predict(
                 out[a, b, c] = q[a, b, c] + dt * rhs
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def max_speed(q: np.ndarray, mask: np.ndarray, part: np.ndarray) -> float:
     """max |q| over the fluid faces (NaN propagates). ``part`` (n0,) is scratch."""
     n0, n1, n2 = q.shape
-    for a_ in range(n0):
+    for a_ in prange(n0):
         a = np.int64(a_)
         m = 0.0
         for b in range(n1):
             for c in range(n2):
                 if mask[a, b, c]:
                     x = abs(q[a, b, c])
-                    if not (x <= m):  # NaN-safe: NaN wins
+                    if not (x <= m) and m == m:  # NaN wins and stays (m == m: m is not NaN yet)
                         m = x
         part[a] = m
     r = 0.0
     for a in range(n0):
         x = part[a]
-        if not (x <= r):
+        if not (x <= r) and r == r:
             r = x
     return r
 

@@ -24,7 +24,7 @@ The linear solver (multigrid-preconditioned CG, linear cost) is in :mod:`.multig
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from .multigrid import Poisson
 from .vof import EPS_F
@@ -123,7 +123,7 @@ def _surface_sum(
     return s
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def assemble_faces(
     d: int,
     cc: np.ndarray,
@@ -140,7 +140,7 @@ def assemble_faces(
     0; theta (interface distance from the liquid side) on liquid-gas faces, else 1."""
     n0, n1, n2 = coef.shape
     nd = cc.shape[d]
-    for a_ in range(n0):
+    for a_ in prange(n0):
         a = np.int64(a_)
         for b in range(n1):
             for c in range(n2):
@@ -160,7 +160,7 @@ def assemble_faces(
                     theta[a, b, c] = _theta(f, nrm, alpha, a, b, c, i0, j0, k0, d, -1.0, theta_min)
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def assemble_cells(
     cc: np.ndarray,
     ax: np.ndarray,
@@ -178,7 +178,7 @@ def assemble_cells(
 ) -> None:
     """Dirichlet (ghost-fluid) diagonal dd and total diagonal of A in every liquid cell."""
     nx, ny, nz = cc.shape
-    for i_ in range(nx):
+    for i_ in prange(nx):
         i = np.int64(i_)
         for j in range(ny):
             for l in range(nz):
@@ -193,7 +193,7 @@ def assemble_cells(
                 )
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def divergence_rhs(
     cc: np.ndarray,
     u: np.ndarray,
@@ -208,7 +208,7 @@ def divergence_rhs(
 ) -> None:
     """b = -scale * D u (integrated FAVOR divergence, m^3/s) in liquid cells, 0 elsewhere."""
     nx, ny, nz = cc.shape
-    for i_ in range(nx):
+    for i_ in prange(nx):
         i = np.int64(i_)
         for j in range(ny):
             for k in range(nz):
@@ -249,7 +249,7 @@ def dirichlet_rhs(
                 b[i, j, l] += _surface_sum(cc, ax, ay, az, tx, ty, tz, k, pg, False, i, j, l)
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def correct(
     d: int,
     q: np.ndarray,
@@ -264,7 +264,7 @@ def correct(
     """q = qs - (dt / rho) G p on the fluid d-faces (ghost-fluid gradient at the surface,
     where the gas side holds its bubble's gauge pressure pg; 0 for the void)."""
     n0, n1, n2 = q.shape
-    for a_ in range(n0):
+    for a_ in prange(n0):
         a = np.int64(a_)
         for b in range(n1):
             for c in range(n2):

@@ -343,7 +343,7 @@ def sweep_update(
                 f[i, j, k] += df / vol[i, j, k]
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def liquid_mask(f: np.ndarray, vol: np.ndarray, cc: np.ndarray, cnt: np.ndarray, hysteresis: float) -> int:
     """Update cc, the cells that are liquid in the pressure solve: a gas cell becomes liquid
     at f >= 1/2, a liquid cell turns gas below 1/2 - hysteresis (a surface lying on the cell
@@ -351,7 +351,7 @@ def liquid_mask(f: np.ndarray, vol: np.ndarray, cc: np.ndarray, cnt: np.ndarray,
     Returns the number of liquid cells. ``cnt`` (nx,) is scratch."""
     nx, ny, nz = f.shape
     lo = 0.5 - hysteresis
-    for i_ in range(nx):
+    for i_ in prange(nx):
         i = np.int64(i_)
         s = 0
         for j in range(ny):

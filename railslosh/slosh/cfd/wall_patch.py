@@ -19,7 +19,7 @@ NSUB = 8  # sub-grid per direction on a face crossed by the free surface
 TIE = 1e-9  # normal components closer than this count as equal (the cut-cell patch's tangents)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def force_density(
     x: float, y: float, z: float, g: np.ndarray, om: np.ndarray, al: np.ndarray
 ) -> tuple[float, float, float]:
@@ -38,12 +38,12 @@ def force_density(
     return g[0] - ax - cx, g[1] - ay - cy, g[2] - az - cz
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def cross(a0: float, a1: float, a2: float, b0: float, b1: float, b2: float):
     return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def face_load(
     pref: float,
     rx: float,
@@ -114,7 +114,7 @@ def face_load(
     return F * n0, F * n1, F * n2, m0, m1, m2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def gas_wall(
     i: int, j: int, k: int, xc: float, yc: float, zc: float, pw: float, vc: float, ax: np.ndarray,
     ay: np.ndarray, az: np.ndarray, h: np.ndarray, ymir: bool, ay_mir: np.ndarray, part: np.ndarray,
@@ -150,14 +150,14 @@ def gas_wall(
     add_load(part, i, xc, yc, zc, pw * W0, pw * W1, pw * W2)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def add_load(part: np.ndarray, i: int, x: float, y: float, z: float, F0: float, F1: float, F2: float) -> None:
     """part[i, 0:3] += F, part[i, 3:6] += r x F (the force F applied at r = (x, y, z))."""
     e0, e1, e2 = cross(x, y, z, F0, F1, F2)
     add_wrench(part, i, F0, F1, F2, e0, e1, e2)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def add_wrench(part: np.ndarray, i: int, F0: float, F1: float, F2: float, M0: float, M1: float, M2: float) -> None:
     """part[i, 0:3] += F, part[i, 3:6] += M."""
     part[i, 0] += F0
@@ -168,7 +168,7 @@ def add_wrench(part: np.ndarray, i: int, F0: float, F1: float, F2: float, M0: fl
     part[i, 5] += M2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def cut_patch(
     i: int, j: int, k: int, pref: float, rx: float, ry: float, rz: float, fx: float, fy: float, fz: float,
     rho: float, vc: float, ax: np.ndarray, ay: np.ndarray, az: np.ndarray, lo: np.ndarray, h: np.ndarray,
