@@ -184,44 +184,13 @@ class CFDSolver(SolverReadout):
 
     def fill_plane(self, g_eff: np.ndarray, volume: float) -> float:
         """Liquid below the plane normal to g_eff holding ``volume`` (m^3, whole tank); velocity 0.
-        Returns the level (g_hat . r on the surface). Box cells: exact fractions; the level
-        by bisection to round-off."""
+        Returns the level (g_hat . r on the surface; :func:`.vof.fill_to_volume`)."""
         g = np.array(g_eff, float)
         if self.mirror:
             g[1] = 0.0
-        gh = g / np.linalg.norm(g)
-        corners = np.array(
-            [
-                [
-                    self.lo[0] + a * self.grid.n[0] * self.h[0],
-                    self.lo[1] + b * self.grid.n[1] * self.h[1],
-                    self.lo[2] + c * self.grid.n[2] * self.h[2],
-                ]
-                for a in (0, 1)
-                for b in (0, 1)
-                for c in (0, 1)
-            ]
-        )
-        lo_l, hi_l = float((corners @ gh).min()), float((corners @ gh).max())
-        vc = self.grid.cell_volume
         with self._threaded():
-            return self._fill_plane(gh, lo_l, hi_l, vc, volume / self.halves)
-
-    def _fill_plane(self, gh: np.ndarray, lo_l: float, hi_l: float, vc: float, volume: float) -> float:
-        for _ in range(200):
-            mid = 0.5 * (lo_l + hi_l)
-            vof.fill_below_plane(self.f, self.lo, self.h, gh, mid)
-            self.f *= self.vol > 0
-            v = float((self.f * self.vol).sum()) * vc
-            if v > volume:
-                lo_l = mid
-            else:
-                hi_l = mid
-            if hi_l - lo_l < 1e-15 * max(1.0, abs(mid)):
-                break
-        level = 0.5 * (lo_l + hi_l)
-        vof.fill_below_plane(self.f, self.lo, self.h, gh, level)
-        self.f *= self.vol > 0
+            level = vof.fill_to_volume(self.f, self.vol, self.lo, self.h, g / np.linalg.norm(g),
+                                       self.grid.cell_volume, volume / self.halves)
         self.liquid[:] = 0
         for q in self.vel:
             q[:] = 0.0
@@ -343,7 +312,8 @@ class CFDSolver(SolverReadout):
 
     def speeds(self) -> np.ndarray:
         """max |u_d| over the fluid faces, per direction (m/s)."""
-        return np.array([max_speed(self.vel[d], self.mask[d], self.part) for d in range(3)])
+        with self._threaded():  # the grid's thread count also when called from outside advance
+            return np.array([max_speed(self.vel[d], self.mask[d], self.part) for d in range(3)])
 
     def stable_dt(self, *states: TankState) -> float:
         """Largest sub-step allowed by the Courant, viscous and gravity-wave limits under every
@@ -352,7 +322,11 @@ class CFDSolver(SolverReadout):
         sp = self.speeds()
         if not np.all(np.isfinite(sp)):
             self._raise_nonfinite()
-        rate = courant_rate(*self.vel, *self.mask, self.h) if s.courant == "local" else float(np.sum(sp / self.h))
+        if s.courant == "local":
+            with self._threaded():
+                rate = courant_rate(*self.vel, *self.mask, self.h)
+        else:
+            rate = float(np.sum(sp / self.h))
         dt = s.cfl / rate if rate > 0 else math.inf
         if self.nu > 0:
             dt = min(dt, s.viscous_number / (2.0 * self.nu * float(np.sum(1.0 / self.h**2))))

@@ -378,3 +378,28 @@ def fill_below_plane(f: np.ndarray, lo: np.ndarray, h: np.ndarray, g: np.ndarray
                 # -g . (corner + h xi) <= -level
                 c = -(g[0] * (lo[0] + i * h[0]) + g[1] * (lo[1] + j * h[1]) + g[2] * (lo[2] + k * h[2]))
                 f[i, j, k] = plane_volume(-g[0] * h[0], -g[1] * h[1], -g[2] * h[2], -level - c)
+
+
+def fill_to_volume(
+    f: np.ndarray, vol: np.ndarray, lo: np.ndarray, h: np.ndarray, gh: np.ndarray, vc: float, volume: float
+) -> float:
+    """f: the liquid below the plane normal to the unit vector gh that holds ``volume`` (m^3
+    on this grid; vc the cell volume), exact fractions on box cells (:func:`fill_below_plane`)
+    times the open ones; the level g_hat . r of the plane by bisection to round-off, returned."""
+    n = np.array(f.shape)
+    corners = np.array([[lo[d] + c[d] * n[d] * h[d] for d in range(3)] for c in np.ndindex(2, 2, 2)])
+    lo_l, hi_l = float((corners @ gh).min()), float((corners @ gh).max())
+    for _ in range(200):
+        mid = 0.5 * (lo_l + hi_l)
+        fill_below_plane(f, lo, h, gh, mid)
+        f *= vol > 0
+        if float((f * vol).sum()) * vc > volume:
+            lo_l = mid
+        else:
+            hi_l = mid
+        if hi_l - lo_l < 1e-15 * max(1.0, abs(mid)):
+            break
+    level = 0.5 * (lo_l + hi_l)
+    fill_below_plane(f, lo, h, gh, level)
+    f *= vol > 0
+    return level
