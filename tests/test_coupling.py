@@ -191,14 +191,16 @@ def test_cfd_coupled_roll_perturbation_decays(monkeypatch):
 @pytest.mark.parametrize("fill", [0.1, 0.5, 0.95])
 def test_cfd_straight_braking_has_no_roll_and_no_lateral_force(fill):
     """Coupled CFD straight braking (symmetry "auto": the mirror half): the liquid's lateral
-    force, roll and yaw moments are exactly zero and the car body does not roll (paper
-    section 5.1)."""
+    force, roll and yaw moments stay at round-off (the mirror half's lateral response, the
+    quasi-static one of ``slosh.cfd.lateral``, follows the wagon's round-off roll) and the car
+    body does not roll (paper section 5.1)."""
     res = railslosh.simulate(_sc(slosh={"model": "cfd", "cells": 3000}, liquid={"fill": fill},
                                  run={"end_time": 2.0}))
     s, ds = res.summary, res.timeseries
     assert s["complete"], s.get("error")
     assert s["mirror_y"] == 1.0
     assert float(abs(ds["F_fx"]).max()) > 0.3 * s["liquid_mass_kg"] * s["max_deceleration_m_s2"]
-    assert float(abs(ds["F_fy"]).max()) == 0.0
-    assert float(abs(ds["M_fx"]).max()) == 0.0 and float(abs(ds["M_fz"]).max()) == 0.0
+    w = s["liquid_mass_kg"] * 9.81
+    assert float(abs(ds["F_fy"]).max()) <= 1e-15 * w
+    assert float(abs(ds["M_fx"]).max()) <= 1e-15 * w and float(abs(ds["M_fz"]).max()) <= 1e-15 * w
     assert s["max_abs_carbody_roll_rad"] < 1e-9

@@ -26,6 +26,9 @@ cushion"). ``"balance"`` reports the balance itself, ``"wall"`` the bare wall in
 step's end. ``Loads.extra`` has every one:
 ``wall_force_*`` / ``wall_moment_*``, ``mean_force_*`` / ``mean_moment_*``,
 ``mb_force_*`` / ``mb_moment_*``, the shear force and the liquid volume.
+
+On a mirror grid the lateral force and the roll and yaw moments, which the half cannot carry,
+are the quasi-static liquid's first-order response (:mod:`.lateral`).
 """
 
 from __future__ import annotations
@@ -37,6 +40,7 @@ import numpy as np
 from ..base import Loads, RigidBody, SloshModel, TankMotion, TankState, register, without_roll_inertia
 from ..rigid import frozen_liquid
 from .grid import Grid, box_grid, tank_grid
+from .lateral import MirrorLateral
 from .solver import CFDSolver, SolverSettings
 
 
@@ -85,6 +89,7 @@ class CFDModel(SloshModel):
         self._initialized = False
         self._start: tuple | None = None  # ((steps, t), (P, Q)) at the end of the last step
         self._blend = np.zeros(6)  # C: the blend's correction of the wall force and moment
+        self.lateral: MirrorLateral | None = None  # mirror grid: F_y, M_x, M_z (.lateral)
 
     @classmethod
     def from_scenario(cls, scenario: Any, tank: Any = None, mirror: bool = False) -> CFDModel:
@@ -106,6 +111,10 @@ class CFDModel(SloshModel):
         model = cls(grid, lc.fill, lc.density, lc.viscosity, scenario.run.gravity, frozen, settings)
         if getattr(tank, "axisymmetric_x", False):
             model.wagon_frozen = without_roll_inertia(model.frozen)
+        if mirror and hasattr(tank, "liquid_at_rest"):  # what the half cannot carry (.lateral)
+            from ..quasistatic import QuasiStaticModel
+
+            model.lateral = MirrorLateral(QuasiStaticModel.from_scenario(scenario, tank), model.wagon_frozen)
         return model
 
     # ------------------------------------------------------------------ SloshModel API
@@ -139,7 +148,17 @@ class CFDModel(SloshModel):
         s.advance(motion)
         return self._loads(motion.end, start, motion.dt)
 
+    def instantaneous_moment(self, state: TankState) -> np.ndarray | None:
+        """On a mirror grid, S of the lateral response (:mod:`.lateral`: the quasi-static
+        free-surface moment dM_x/dg_y, dM_z/dg_y); None on the whole tank, whose loads all
+        come from the solver one exchange step late."""
+        return None if self.lateral is None else self.lateral.response(state)
+
     def _loads(self, state: TankState, start: tuple | None, dt: float) -> Loads:
+        out = self._solver_loads(state, start, dt)
+        return out if self.lateral is None else self.lateral.apply(out, state)
+
+    def _solver_loads(self, state: TankState, start: tuple | None, dt: float) -> Loads:
         s = self.solver
         wall = s.loads(state)
         end = s.motion_moments()
