@@ -81,6 +81,8 @@ class Simulation:
     ``error`` say so, and what was computed so far stays available. ``consistent`` is False
     when the run ended inside a step or its callbacks (the state is then not a restart point).
     A restarted run sets ``iteration`` and ``wall_time`` from its checkpoint.
+    On a model already advanced, ``iteration`` starts at the model's step (t / dt), so that
+    ``run()`` goes on to ``stop_time``.
     """
 
     model: Model
@@ -94,6 +96,12 @@ class Simulation:
     wall_time: float = 0.0
     consistent: bool = True
     _t0: float | None = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        # a model already advanced (a second Simulation on the same model): go on from its time
+        # to stop_time, not n_steps more (``iteration`` counts exchange steps from t = 0)
+        if self.iteration == 0 and self.model.t > 0.5 * self.dt:
+            self.iteration = int(round(self.model.t / self.dt))
 
     @property
     def time(self) -> float:

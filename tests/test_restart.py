@@ -297,3 +297,21 @@ def test_sigint_then_restart(tmp_path):
     assert _run(toml, tmp_path / "whole", "--set", end) == 0
     assert _run(toml, part, "--restart", str(part), "--set", end) == 0
     _assert_same(tmp_path / "whole", part)
+
+
+def test_a_second_simulation_goes_on_to_its_stop_time():
+    """``Simulation(model, 2.0).run()`` on a model already run to 1 s ends at 2 s (before, it ran
+    another 2 s: ``n_steps`` counted from the new Simulation's iteration 0), bitwise as one
+    Simulation to 2 s on a fresh model."""
+    from railslosh.simulation import Simulation
+
+    sc = scenario_from_dict({"slosh": {"model": "mechanical"}, "run": {"end_time": 2.0, "exchange_step": 0.01}})
+    _, a = build(sc)
+    Simulation(a, 1.0, 0.01).run()
+    sim = Simulation(a, 2.0, 0.01)
+    assert sim.iteration == 100
+    sim.run()
+    assert sim.complete and abs(a.t - 2.0) < 1e-9
+    _, b = build(sc)
+    Simulation(b, 2.0, 0.01).run()
+    assert np.array_equal(a.y, b.y)
