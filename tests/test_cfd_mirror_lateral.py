@@ -2,7 +2,7 @@
 
 Before, a mirror grid returned F_y = M_x = M_z = 0 whatever the tank did. In a coupled run the
 remainder then cancelled the frozen liquid's lateral weight and inertia one exchange step late,
-and at 70 % fill the paper-sized wagon's car-body roll grew about 17-fold per second from
+and at 70 % fill the paper-sized wagon's car-body roll grew about 18-fold per second from
 round-off until the load guard stopped the run after the stop (16.8 s at 10,000 cells).
 """
 

@@ -5,7 +5,7 @@ flow, so its F_y, M_x and M_z are zero whatever the tank does. A coupled wagon s
 little (round-off in straight braking, any perturbation), and a zero there is not the liquid's
 response: with the remainder scheme it cancels the frozen liquid's lateral weight and inertia
 one exchange step late, and that lagged inertia pumps the 5 Hz car-body roll mode (at 70 %
-fill in the paper's wagon the roll grew 17-fold per second until the load guard stopped the
+fill in the paper's wagon the roll grew about 18-fold per second until the load guard stopped the
 run; the whole-tank CFD stays at its round-off, docs/cfd.md, "Mirror plane").
 
 The antisymmetric part is taken instead as the first-order response of the quasi-static liquid
