@@ -119,6 +119,21 @@ def test_restart_cfd_prescribed_with_fields(tmp_path):
     assert len(list((again / "fields").glob("liquid_*.vti"))) == 4
 
 
+def test_restart_cfd_coupled_is_bitwise(tmp_path):
+    """A coupled CFD run on the mirror half (70 %: its lateral loads and their added mass in
+    the wagon, ``slosh.cfd.lateral``) stopped and continued equals the run never stopped."""
+    data = {"run": {"end_time": 0.3}, "liquid": {"fill": 0.7},
+            "slosh": {"model": "cfd", "cells": 2000},
+            "output": {"checkpoint_interval": 0.1, "figures": False}}
+    toml = _scenario_file(tmp_path, data)
+    assert _run(toml, tmp_path / "whole") == 0
+    part = tmp_path / "part"
+    _stopped(data, part, at=13)
+    again = tmp_path / "again"
+    assert _run(toml, again, "--restart", str(part)) == 0
+    _assert_same(tmp_path / "whole", again)
+
+
 def test_end_time_extended(tmp_path):
     """A complete run continued to a later run.end_time equals the longer run (figures too)."""
     data = {**MECH, "run": {"end_time": 1.0}, "output": {"checkpoint_interval": 0.3}}
