@@ -198,9 +198,18 @@ class CoupledModel(CarriesLiquid):
             # low speed amplifies interpolation errors in the sampled accelerations)
             self.side.stepper.advance_to(t1)
             return
-        self.loads = self.coupler.advance(self.t, dt, self.side, self.slosh)
+        try:
+            self.loads = self.coupler.advance(self.t, dt, self.side, self.slosh)
+        except NumericalError as exc:  # say where the wagon was: a runaway roll shows there
+            raise NumericalError(f"{exc.what} ({self.attitude()})", exc.t, exc.advice) from exc
         if math.isnan(self.y[N + L.X]):
             raise NumericalError("wagon state became NaN", t1, "lower run.exchange_step")
+
+    def attitude(self) -> str:
+        """The car body's roll, pitch and bounce from its equilibrium, for error messages."""
+        d = self.y[:N] - self.q_eq
+        return (f"car body at roll {float(d[L.PHC]):.3g} rad, pitch {float(d[L.THC]):.3g} rad, "
+                f"bounce {float(d[L.ZC]):.3g} m from its equilibrium")
 
     def events(self) -> dict[str, float | None]:
         """The stop: time (s) and distance (m) at which the speed first fell below

@@ -85,6 +85,7 @@ def test_naive_exchange_diverges_at_half_fill():
     assert not s["complete"]
     assert "error" in s
     assert s["end_time_s"] < 1.0  # it goes within a few exchange steps
+    assert "car body at roll" in s["error"]  # the message says where the wagon was
 
 
 def test_naive_iterated_converges_to_monolithic_rigid():
