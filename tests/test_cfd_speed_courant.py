@@ -18,11 +18,11 @@ def test_local_rate_against_the_sum_of_maxima() -> None:
     u, v, w = np.zeros((7, 4, 5)), np.zeros((6, 5, 5)), np.zeros((6, 4, 6))
     masks = [np.ones(q.shape, np.uint8) for q in (u, v, w)]
     u[2, 1, 1], w[4, 2, 3] = 3.0, -2.0  # maxima in different cells
-    assert courant_rate(u, v, w, *masks, h) == max(3.0 / 0.1, 2.0 / 0.25)
+    assert courant_rate(u, v, w, *masks, h, np.zeros(8)) == max(3.0 / 0.1, 2.0 / 0.25)
     w[1, 1, 1] = 2.5  # now also in the cell of u's maximum
-    assert courant_rate(u, v, w, *masks, h) == 3.0 / 0.1 + 2.5 / 0.25
+    assert courant_rate(u, v, w, *masks, h, np.zeros(8)) == 3.0 / 0.1 + 2.5 / 0.25
     masks[0][2, 1, 1] = 0  # a face that is not fluid does not count
-    assert courant_rate(u, v, w, *masks, h) == 2.5 / 0.25
+    assert courant_rate(u, v, w, *masks, h, np.zeros(8)) == 2.5 / 0.25
 
 
 def test_violent_slosh_under_the_local_rule() -> None:

@@ -110,11 +110,12 @@ def courant_rate(
     mv: np.ndarray,
     mw: np.ndarray,
     h: np.ndarray,
+    part: np.ndarray,
 ) -> float:
     """max over the cells of sum_d max(|q_d-|, |q_d+|) / h_d over the fluid faces of the cell
-    (the local Courant rate, 1/s; the caller checks the speeds for NaN first)."""
+    (the local Courant rate, 1/s; the caller checks the speeds for NaN first). ``part``
+    (nx,) is scratch."""
     nx, ny, nz = mu.shape[0] - 1, mu.shape[1], mu.shape[2]
-    part = np.zeros(nx)
     for i_ in prange(nx):
         i = np.int64(i_)
         r = 0.0

@@ -325,7 +325,7 @@ class CFDSolver(SolverReadout):
             self._raise_nonfinite()
         if s.courant == "local":
             with self._threaded():
-                rate = courant_rate(*self.vel, *self.mask, self.h)
+                rate = courant_rate(*self.vel, *self.mask, self.h, self.part)
         else:
             rate = float(np.sum(sp / self.h))
         dt = s.cfl / rate if rate > 0 else math.inf
