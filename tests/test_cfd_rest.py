@@ -7,13 +7,13 @@ import pytest
 
 from railslosh.errors import NumericalError
 from railslosh.slosh.base import TankMotion, TankState, registry
-from railslosh.slosh.cfd import CFDModel, box_grid
+from railslosh.slosh.cfd import CFDModel, SolverSettings, box_grid
 
 G = 9.81
 
 
-def _model(n: tuple[int, int, int], fill: float, mu: float = 1e-3) -> CFDModel:
-    return CFDModel(box_grid(2.0, 0.8, 0.8, n=n), fill, 1000.0, mu, G)
+def _model(n: tuple[int, int, int], fill: float, mu: float = 1e-3, settings: SolverSettings | None = None) -> CFDModel:
+    return CFDModel(box_grid(2.0, 0.8, 0.8, n=n), fill, 1000.0, mu, G, settings=settings)
 
 
 @pytest.mark.parametrize("fill", [0.3, 0.55])
@@ -36,8 +36,12 @@ def test_rest_ten_seconds(fill: float) -> None:
     np.testing.assert_allclose(loads.centroid, m.frozen.centroid, atol=1e-9)
 
 
-def test_symmetric_braking_has_no_lateral_load() -> None:
-    m = _model((10, 6, 6), 0.5)
+@pytest.mark.parametrize(("div_tol", "bound"), [(1e-10, 1e-6), (None, 1e-3)])
+def test_symmetric_braking_has_no_lateral_load(div_tol: float | None, bound: float) -> None:
+    """The discretisation is mirror-symmetric (1e-6 of F_x at a tight pressure tolerance); at
+    the default tolerance the pressure solve's own error is not (red-black colours swap under
+    y -> -y on an even n_y): 6.6e-5 of F_x measured at div_tol = 1e-6."""
+    m = _model((10, 6, 6), 0.5, settings=None if div_tol is None else SolverSettings(div_tol=div_tol))
     st0 = TankState.at_rest(G)
     m.initialize(st0)
     dt = 0.02
@@ -51,7 +55,7 @@ def test_symmetric_braking_has_no_lateral_load() -> None:
         loads = m.advance(TankMotion(i * dt, dt, st(i * dt), st((i + 1) * dt)))
         ratio = max(abs(loads.force[1]), abs(loads.moment[0]), abs(loads.moment[2]))
         worst = max(worst, ratio / abs(loads.force[0]))
-    assert worst < 1e-6
+    assert worst < bound
     assert loads.force[0] > 0.0  # braking: the liquid pushes the tank forward
 
 

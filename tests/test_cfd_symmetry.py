@@ -78,12 +78,16 @@ def test_whole_tank_wall_integral_is_mirror_symmetric() -> None:
     assert max(abs(e["wall_moment_x"]), abs(e["wall_moment_z"])) < 1e-9 * w * 1.285
 
 
-def test_mirror_plane_is_free_slip() -> None:
+@pytest.mark.parametrize(("div_tol", "bound"), [(1e-10, 1e-6), (None, 1e-3)])
+def test_mirror_plane_is_free_slip(div_tol: float | None, bound: float) -> None:
     """Viscous box (mu = 2 Pa s, Re ~ 10): a no-slip ghost on the mirror plane would add a
-    wall and change the force by percent; free slip reproduces the whole box."""
+    wall and change the force by percent; free slip reproduces the whole box (to 1e-6 at a
+    tight pressure tolerance; at the default the two solves' own errors differ, 5.9e-5 of the
+    peak measured at div_tol = 1e-6)."""
     res = {}
+    settings = None if div_tol is None else SolverSettings(div_tol=div_tol)
     for mirror in (False, True):
-        m = CFDModel(box_grid(2.0, 0.5, 1.0, n=(16, 4, 8), mirror_y=mirror), 0.5, 1000.0, 2.0, G)
+        m = CFDModel(box_grid(2.0, 0.5, 1.0, n=(16, 4, 8), mirror_y=mirror), 0.5, 1000.0, 2.0, G, settings=settings)
         res[mirror] = _run(m, 0.6, lambda t: _braking(t, 2.0))
         if mirror:
             assert m.solver.grid.n == (16, 2, 8)
@@ -91,7 +95,7 @@ def test_mirror_plane_is_free_slip() -> None:
     full, half = res[False], res[True]
     for q in (0, 2, 4):
         scale = np.abs(full[:, q]).max()
-        assert np.abs(half[:, q] - full[:, q]).max() < 1e-6 * scale
+        assert np.abs(half[:, q] - full[:, q]).max() < bound * scale
 
 
 def test_auto_symmetry_follows_the_motion(tmp_path) -> None:  # noqa: ANN001

@@ -84,3 +84,16 @@ def mask_inactive(x: np.ndarray, diag: np.ndarray) -> None:
             for k in range(n2):
                 if diag[i, j, k] == 0.0:
                     x[i, j, k] = 0.0
+
+
+@njit(parallel=True, cache=True)
+def extrapolate_guess(x: np.ndarray, x_prev: np.ndarray, c: float) -> None:
+    """x, x_prev <- x + c (x - x_prev), x (the warm start's linear extrapolation, one pass)."""
+    n0, n1, n2 = x.shape
+    for i_ in prange(n0):
+        i = np.int64(i_)
+        for j in range(n1):
+            for k in range(n2):
+                xo = x[i, j, k]
+                x[i, j, k] = xo + c * (xo - x_prev[i, j, k])
+                x_prev[i, j, k] = xo

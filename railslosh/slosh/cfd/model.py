@@ -160,7 +160,9 @@ class CFDModel(SloshModel):
 
     def _solver_loads(self, state: TankState, start: tuple | None, dt: float) -> Loads:
         s = self.solver
-        wall = s.loads(state)
+        # with the step mean reported, the end-of-step wall integral is a diagnostic: the last
+        # sub-step's (computed for the mean) serves, one wall integral per sub-step instead of two
+        wall = s.loads(state, fresh=start is None or s.set.reported_loads == "wall")
         end = s.motion_moments()
         self._start = ((s.steps, s.t), end)
         F, M = s.balance_loads(state, start, dt, end)

@@ -18,7 +18,7 @@ import numpy as np
 from numba import njit, prange
 
 from ...errors import NumericalError
-from .krylov import cg_direction, cg_update, dot, mask_inactive, max_abs
+from .krylov import cg_direction, cg_update, dot, extrapolate_guess, mask_inactive, max_abs
 
 DD_SCALE = 1.0  # coarse Dirichlet diagonal = DD_SCALE * sum over the children (measured best)
 
@@ -376,9 +376,7 @@ class Poisson:
             self.t_prev = (np.nan, t)
             return
         if t2 > t1:
-            np.copyto(self.q, x)
-            x += (t - t2) / (t2 - t1) * (x - self.x_prev)
-            np.copyto(self.x_prev, self.q)
+            extrapolate_guess(x, self.x_prev, (t - t2) / (t2 - t1))
         else:
             np.copyto(self.x_prev, x)
         self.t_prev = (t2, t)

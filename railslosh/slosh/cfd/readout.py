@@ -116,10 +116,13 @@ class SolverReadout:
             M[0] = M[2] = 0.0
         return F, M
 
-    def loads(self, state: TankState) -> Loads:
-        """Wall-pressure + shear force and moment about O (eqs. 24-25), liquid centroid."""
-        with self._threaded():
-            self._wall(state)
+    def loads(self, state: TankState, fresh: bool = True) -> Loads:
+        """Wall-pressure + shear force and moment about O (eqs. 24-25), liquid centroid.
+        ``fresh=False``: the wall integral of the last sub-step (after its projection, under
+        its mid-step state), which :meth:`step` computed for the step mean, if it did."""
+        if fresh or self.wall_step != self.steps:
+            with self._threaded():
+                self._wall(state)
         c = self.centroid()
         vol = self.liquid_volume()
         extra = {
@@ -233,6 +236,7 @@ class SolverReadout:
 
     def restore(self, saved: dict) -> None:
         """Return to a state from :meth:`checkpoint` (older ones without the warm start's history too)."""
+        self.wall_step = -1
         for q, s in zip(self.vel, saved["vel"], strict=True):
             q[:] = s
         self.f[:] = saved["f"]

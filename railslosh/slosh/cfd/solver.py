@@ -55,7 +55,8 @@ class SolverSettings:
     cfl: float = 0.4
     advect: bool = True
     layers: int = 3
-    div_tol: float = 1e-9  # max |div u| dt per cell after the projection (fraction of a cell); its volume is put back
+    div_tol: float = 1e-6  # max |div u| dt per cell after the projection (fraction of a cell); its volume is put back
+    rest_tol: float = 1e-13  # div_tol of the hydrostatic pressure at the start (equilibrate)
     maxit: int = 200
     max_substeps: int = 5000  # per exchange step: more means a CFL runaway
     gravity_number: float = 0.5
@@ -122,6 +123,7 @@ class CFDSolver(SolverReadout):
         self.part12 = np.zeros((n[0] + 1, 12))
         self.out12 = np.zeros(12)
         self.out9 = np.zeros(9)
+        self.wall_step = -1  # the sub-step count when out9 was last computed in step() (-1: not since a restore)
         self.out10 = np.zeros(10)
         self.out3 = np.zeros(3)
         self.pg = np.zeros(n)  # gauge pressure of the gas cells' bubbles (0: void)
@@ -214,13 +216,13 @@ class CFDSolver(SolverReadout):
         """Pressure of the liquid at rest under ``state`` (one projection of u = 0)."""
         saved = tuple(q.copy() for q in self.vel)
         with self._threaded():
-            self._project(1e-2, state, update_velocity=False)
+            self._project(1e-2, state, update_velocity=False, div_tol=self.set.rest_tol)
         for q, s in zip(self.vel, saved, strict=True):
             q[:] = s
 
     # ------------------------------------------------------------------ time stepping
 
-    def _project(self, dt: float, st: TankState, update_velocity: bool = True) -> None:
+    def _project(self, dt: float, st: TankState, update_velocity: bool = True, div_tol: float = 0.0) -> None:
         """Steps 1-4 of the module docstring."""
         s = self.set
         u, v, w = self.vel
@@ -246,7 +248,7 @@ class CFDSolver(SolverReadout):
         divergence_rhs(self.liquid, *self.star, *self.fr, self.area, self.rho / dt, self.b)
         if self.bubbles is not None:
             dirichlet_rhs(self.liquid, self.pg, *self.fr, *self.poisson.thetas, self.poisson.k, self.b)
-        tol = s.div_tol * self.rho * self.grid.cell_volume / dt**2
+        tol = (div_tol or s.div_tol) * self.rho * self.grid.cell_volume / dt**2
         self.poisson.solve(self.b, self.p, tol, s.maxit, self.t)
         # D u = -(dt / rho) r after the correction, so the VOF's c_i D u dt adds -(dt^2 / rho) sum r
         self.div_volume = -dt * dt / self.rho * float(self.poisson.r.sum()) / self.grid.cell_volume
@@ -303,6 +305,7 @@ class CFDSolver(SolverReadout):
             self._wall(state)
             self.load_sum += dt * self.out9[:6]
             self.load_time += dt
+            self.wall_step = self.steps + 1
         g, om, al = self.kinematics(state)
         self.kin_sum += dt * np.concatenate([g, om, al])
         self.kin_time += dt
