@@ -55,8 +55,13 @@ class SolverSettings:
     cfl: float = 0.4
     advect: bool = True
     layers: int = 3
-    div_tol: float = 1e-6  # max |div u| dt per cell after the projection (fraction of a cell); its volume is put back
-    rest_tol: float = 1e-13  # div_tol of the hydrostatic pressure at the start (equilibrate)
+    # the pressure tolerance: max |div u| dt per cell after the projection (fraction of a cell; its
+    # volume is put back) <= min(div_tol, max(div_floor, div_rel * C)), C the sub-step's Courant number:
+    # a velocity error of about div_rel of the flow's, never looser than div_tol, and div_floor at rest
+    div_tol: float = 1e-6
+    div_rel: float = 2e-5
+    div_floor: float = 1e-9
+    rest_tol: float = 1e-11  # div_tol of the hydrostatic pressure at the start (equilibrate)
     maxit: int = 200
     max_substeps: int = 5000  # per exchange step: more means a CFL runaway
     gravity_number: float = 0.5
@@ -123,6 +128,7 @@ class CFDSolver(SolverReadout):
         self.part12 = np.zeros((n[0] + 1, 12))
         self.out12 = np.zeros(12)
         self.out9 = np.zeros(9)
+        self.cfl_rate = 0.0  # of the last stable_dt (0 before: the pressure tolerance is div_floor)
         self.wall_step = -1  # the sub-step count when out9 was last computed in step() (-1: not since a restore)
         self.out10 = np.zeros(10)
         self.out3 = np.zeros(3)
@@ -248,7 +254,8 @@ class CFDSolver(SolverReadout):
         divergence_rhs(self.liquid, *self.star, *self.fr, self.area, self.rho / dt, self.b)
         if self.bubbles is not None:
             dirichlet_rhs(self.liquid, self.pg, *self.fr, *self.poisson.thetas, self.poisson.k, self.b)
-        tol = (div_tol or s.div_tol) * self.rho * self.grid.cell_volume / dt**2
+        frac = div_tol or min(s.div_tol, max(s.div_floor, s.div_rel * self.cfl_rate * dt))
+        tol = frac * self.rho * self.grid.cell_volume / dt**2
         self.poisson.solve(self.b, self.p, tol, s.maxit, self.t)
         # D u = -(dt / rho) r after the correction, so the VOF's c_i D u dt adds -(dt^2 / rho) sum r
         self.div_volume = -dt * dt / self.rho * float(self.poisson.r.sum()) / self.grid.cell_volume
@@ -331,6 +338,7 @@ class CFDSolver(SolverReadout):
                 rate = courant_rate(*self.vel, *self.mask, self.h, self.part)
         else:
             rate = float(np.sum(sp / self.h))
+        self.cfl_rate = rate  # 1/s: the Courant number of a sub-step dt is rate dt (the pressure tolerance)
         dt = s.cfl / rate if rate > 0 else math.inf
         if self.nu > 0:
             dt = min(dt, s.viscous_number / (2.0 * self.nu * float(np.sum(1.0 / self.h**2))))
