@@ -34,51 +34,48 @@ def extrapolate(
         for b in range(n1):
             for c in range(n2):
                 k0[a, b, c] = mask[a, b, c]
-    for _layer in range(layers):
+    for layer in range(layers):
+        src, dst = (k0, k1) if layer % 2 == 0 else (k1, k0)  # the known faces before / after it
         for a_ in prange(n0):
             a = np.int64(a_)
             for b in range(n1):
                 for c in range(n2):
-                    if k0[a, b, c]:
-                        k1[a, b, c] = 1
+                    if src[a, b, c]:
+                        dst[a, b, c] = 1
                         continue
                     ia = a if d == 0 else (b if d == 1 else c)
                     if ia == 0 or ia == nd or afrac[a, b, c] <= 0.0:
-                        k1[a, b, c] = 0
+                        dst[a, b, c] = 0
                         continue
                     s = 0.0
                     m = 0
-                    if a > 0 and k0[a - 1, b, c]:
+                    if a > 0 and src[a - 1, b, c]:
                         s += q[a - 1, b, c]
                         m += 1
-                    if a < n0 - 1 and k0[a + 1, b, c]:
+                    if a < n0 - 1 and src[a + 1, b, c]:
                         s += q[a + 1, b, c]
                         m += 1
-                    if b > 0 and k0[a, b - 1, c]:
+                    if b > 0 and src[a, b - 1, c]:
                         s += q[a, b - 1, c]
                         m += 1
-                    if b < n1 - 1 and k0[a, b + 1, c]:
+                    if b < n1 - 1 and src[a, b + 1, c]:
                         s += q[a, b + 1, c]
                         m += 1
-                    if c > 0 and k0[a, b, c - 1]:
+                    if c > 0 and src[a, b, c - 1]:
                         s += q[a, b, c - 1]
                         m += 1
-                    if c < n2 - 1 and k0[a, b, c + 1]:
+                    if c < n2 - 1 and src[a, b, c + 1]:
                         s += q[a, b, c + 1]
                         m += 1
                     if m > 0:
                         q[a, b, c] = s / m
-                        k1[a, b, c] = 1
+                        dst[a, b, c] = 1
                     else:
-                        k1[a, b, c] = 0
-        for a_ in prange(n0):
-            a = np.int64(a_)
-            for b in range(n1):
-                for c in range(n2):
-                    k0[a, b, c] = k1[a, b, c]
+                        dst[a, b, c] = 0
+    known = k1 if layers % 2 == 1 else k0  # the last layer's dst
     for a_ in prange(n0):
         a = np.int64(a_)
         for b in range(n1):
             for c in range(n2):
-                if not k0[a, b, c]:
+                if not known[a, b, c]:
                     q[a, b, c] = 0.0

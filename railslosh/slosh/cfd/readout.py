@@ -15,7 +15,6 @@ from ...errors import NumericalError
 from ..base import Loads, TankState
 from . import balance as _balance
 from . import loads as _loads
-from . import vof
 
 
 class SolverReadout:
@@ -74,8 +73,7 @@ class SolverReadout:
         of the liquid, whole tank; m1 with the PLIC centroids of the interface cells, S at
         the cell centres. ``fresh=False``: reuse the moments of the last :meth:`centroid`."""
         if fresh:
-            with self._threaded():
-                vof.reconstruct(self.f, self.vol, self.nrm, self.alpha)
+            self.reconstruct()
             _balance.liquid_moments(self.f, self.vol, self.nrm, self.lo, self.h, self.out10)
         vc = self.grid.cell_volume
         vol = float(self.out10[0]) * vc
@@ -237,6 +235,7 @@ class SolverReadout:
     def restore(self, saved: dict) -> None:
         """Return to a state from :meth:`checkpoint` (older ones without the warm start's history too)."""
         self.wall_step = -1
+        self.plic_step = -1
         for q, s in zip(self.vel, saved["vel"], strict=True):
             q[:] = s
         self.f[:] = saved["f"]

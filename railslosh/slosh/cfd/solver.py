@@ -129,6 +129,7 @@ class CFDSolver(SolverReadout):
         self.out12 = np.zeros(12)
         self.out9 = np.zeros(9)
         self.cfl_rate = 0.0  # of the last stable_dt (0 before: the pressure tolerance is div_floor)
+        self.plic_step = -1  # the sub-step count when nrm, alpha were made from f (-1: not since f was set)
         self.wall_step = -1  # the sub-step count when out9 was last computed in step() (-1: not since a restore)
         self.out10 = np.zeros(10)
         self.out3 = np.zeros(3)
@@ -166,13 +167,21 @@ class CFDSolver(SolverReadout):
 
     def centroid(self) -> np.ndarray:
         """Liquid centroid (cell-centre quadrature), tank frame, m."""
-        with self._threaded():
-            vof.reconstruct(self.f, self.vol, self.nrm, self.alpha)
+        self.reconstruct()
         _balance.liquid_moments(self.f, self.vol, self.nrm, self.lo, self.h, self.out10)
         c = self.out10[1:4] / self.out10[0]
         if self.mirror:
             c[1] = 0.0
         return c
+
+    def reconstruct(self) -> None:
+        """The PLIC planes (nrm, alpha) of the fractions f, unless they are those of this f
+        already: f changes only in a sub-step's VOF stage (which makes ``steps`` differ from
+        ``plic_step``), in :meth:`fill_plane` and in ``restore`` (which reset it)."""
+        if self.plic_step != self.steps:
+            with self._threaded():
+                vof.reconstruct(self.f, self.vol, self.nrm, self.alpha)
+            self.plic_step = self.steps
 
     def kinematics(self, st: TankState) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(g_eff, omega, alpha) of a tank state as contiguous arrays; on a mirror grid their
@@ -200,6 +209,7 @@ class CFDSolver(SolverReadout):
         with self._threaded():
             level = vof.fill_to_volume(self.f, self.vol, self.lo, self.h, g / np.linalg.norm(g),
                                        self.grid.cell_volume, volume / self.halves)
+        self.plic_step = -1
         self.liquid[:] = 0
         for q in self.vel:
             q[:] = 0.0
@@ -211,6 +221,7 @@ class CFDSolver(SolverReadout):
     def set_fraction(self, f: np.ndarray) -> None:
         """Set the VOF field directly (velocity 0)."""
         self.f[:] = np.clip(f, 0.0, 1.0) * (self.vol > 0)
+        self.plic_step = -1
         self.liquid[:] = 0
         for q in self.vel:
             q[:] = 0.0
@@ -241,7 +252,7 @@ class CFDSolver(SolverReadout):
                                 self.rho, float(self.h.min()))
             several = self.bubbles.accounts > 1  # two or more pressures: differences across films
             self.poisson.theta_min = max(s.theta_min, s.gas_theta_min) if several else s.theta_min
-        vof.reconstruct(self.f, self.vol, self.nrm, self.alpha)
+        self.reconstruct()  # after an exchange step's centroid: the same f, nothing to do
         for d in range(3):
             fluid_faces(d, self.liquid, self.fr[d], self.mask[d])
         g, om, al = self.kinematics(st)
