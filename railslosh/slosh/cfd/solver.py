@@ -177,7 +177,7 @@ class CFDSolver(SolverReadout):
     def reconstruct(self) -> None:
         """The PLIC planes (nrm, alpha) of the fractions f, unless they are those of this f
         already: f changes only in a sub-step's VOF stage (which makes ``steps`` differ from
-        ``plic_step``), in :meth:`fill_plane` and in ``restore`` (which reset it)."""
+        ``plic_step``), in :meth:`fill_plane`, :meth:`set_fraction` and ``restore`` (which reset it)."""
         if self.plic_step != self.steps:
             with self._threaded():
                 vof.reconstruct(self.f, self.vol, self.nrm, self.alpha)
