@@ -56,6 +56,9 @@ BYTES = {
     "projection": 3 * 65 + 89 + 32 + 57 + 56 + PCG_ITERATION - 152 + 3 * 34,
     "extrapolation": 3 * (3 * 27 + 16),  # per direction: three layers, reset and copy
     "vof": 2 * 48 + 3 * (72 + 49) + 3 * 56 + 24,  # 2 PLIC, 3 sweeps (fluxes, update), repair
+    # the wall integral: about one cell in seven has a wall (f, c, p, vol, 6 open fractions,
+    # u, v, w: ~100 B each), per grid cell
+    "loads": 14,
 }
 
 
@@ -98,7 +101,7 @@ def bench(grid: Grid, threads: int, runs: int, steps: int, gas: str, **opts) -> 
     model.advance(TankMotion(t, dt, state(t), state(t + dt)))  # compile / warm-up
     t += dt
     s = model.solver
-    per_cell, speed, stages, iters = [], [], [], []
+    per_cell, speed, stages, iters, around = [], [], [], [], []
     for _ in range(runs):
         n0, w0, p0 = s.steps, s.step_time, s.pressure_iterations
         st0 = dict(s.stage_time)
@@ -108,10 +111,15 @@ def bench(grid: Grid, threads: int, runs: int, steps: int, gas: str, **opts) -> 
             t += dt
         wall = time.perf_counter() - c0
         nsteps = s.steps - n0
+        # what an exchange step costs besides its sub-steps: the model's loads and momentum
+        # balance, the centroid and the time-step limits
+        around.append(1e6 * (wall - (s.step_time - w0)) / (steps * grid.cells))
         per_cell.append(1e6 * (s.step_time - w0) / (nsteps * grid.cells))
         speed.append(steps * dt / wall)
         iters.append((s.pressure_iterations - p0) / nsteps)
         stages.append({k: 1e6 * (s.stage_time[k] - st0[k]) / (nsteps * grid.cells) for k in st0})
+        if "loads" not in st0:  # a tree that does not time the wall integral: the step's remainder
+            stages[-1]["loads"] = per_cell[-1] - sum(stages[-1].values())
     return {
         "n": list(grid.n),
         "cells": int(grid.cells),
@@ -121,6 +129,7 @@ def bench(grid: Grid, threads: int, runs: int, steps: int, gas: str, **opts) -> 
         "stages": {k: float(np.median([q[k] for q in stages])) for k in stages[0]},
         "stage_min": {k: float(min(q[k] for q in stages)) for k in stages[0]},
         "speed": float(np.median(speed)),
+        "around": float(np.median(around)),
         "iterations": float(np.median(iters)),
         "drift": model.diagnostics()["liquid_volume_drift_rel"],
     }
@@ -145,6 +154,9 @@ def report(name: str, r: dict, bw: float) -> None:
     tot = sum(r["stages"].values())
     print(f"    {'total':14s} {tot:10.3f}      {tot_b:10.0f}               {tot_b / (tot * 1e3):8.2f}        "
           f"{tot_b / (bw * 1e3):8.3f} us  -> {tot / (tot_b / (bw * 1e3)):.1f}x the bandwidth bound")
+    if "around" in r:
+        print(f"  around the sub-steps (model loads, momentum balance, centroid, step limits): "
+              f"{r['around']:.3f} us per cell per exchange step (median)")
     print(f"  simulated s per wall s (median): {r['speed']:.4f}  -> 80 s in about {80 / r['speed'] / 60:.1f} min "
           f"at this phase's sub-step count; volume drift {r['drift']:.2e}")
 
@@ -156,6 +168,7 @@ def _merge(rs: list[dict]) -> dict:
     out["stage_min"] = {k: min(r["stage_min"][k] for r in rs) for k in rs[0]["stage_min"]}
     out["stages"] = {k: float(np.median([r["stages"][k] for r in rs])) for k in rs[0]["stages"]}
     out["speed"] = float(np.median([r["speed"] for r in rs]))
+    out["around"] = float(np.median([r["around"] for r in rs]))
     out["iterations"] = float(np.median([r["iterations"] for r in rs]))
     return out
 
@@ -211,8 +224,10 @@ def main() -> None:
             b = base[name]
             split = ", ".join(f"{k} {v:.3f}" for k, v in b["stages"].items())
             print(f"  baseline stages, us/cell/step (median): {split}")
-            split = ", ".join(f"{k} {b['stage_min'][k] / max(v, 1e-12):.2f}x" for k, v in r["stage_min"].items())
+            split = ", ".join(f"{k} {b['stage_min'][k] / max(v, 1e-12):.2f}x" for k, v in r["stage_min"].items()
+                              if k in b["stage_min"])
             print(f"  stage speed-up new/baseline (best runs): {split}")
+            print(f"  around the sub-steps, baseline: {b['around']:.3f} us per cell per exchange step (median)")
             best = min(b["per_cell"]) / min(r["per_cell"])
             print(f"  baseline ({a.baseline}): {np.median(b['per_cell']):.3f} us/cell/step "
                   f"(min {min(b['per_cell']):.3f}), {b['iterations']:.2f} iterations/step, speed ratio "

@@ -19,11 +19,15 @@ uint8 = 1 B; face arrays have about one entry per cell):
   r (8 x 8 B, the coarse levels adding 1/8 + 1/64 + ... = 1/7), and on level 0 the interface
   distances tx, ty, tz, the CG vectors p, q, z, r and the last solve's pressure for the warm
   start (8 x 8 B) -- 64 x 8/7 + 64 = 137 B;
+- the wall cells (``loads.py``: the cells with a wall, their indices and their cut-cell wall
+  patch's geometry, 16 + 80 B each): a surface term, 19 % of the solved cells on the paper's
+  grid (72,912 cells) and 27 % at 22,869 on the default tank, 18-26 B per cell -- counted as 22 B;
 
-315 B per cell held in all. Building the solver and its first step add temporaries of about
+337 B per cell held in all. Building the solver and its first step add temporaries of about
 30 B per cell more (measured with ``tracemalloc`` on the default tank, 23,000 to 84,000 cells,
-both symmetries: peaks of 320 to 343 B per cell after warm-up, before the warm start's 8 B),
-so the estimate is 348 B per cell of the solved grid. The whole bounding box's fractions,
+both symmetries: peaks of 320 to 343 B per cell after warm-up, before the warm start's 8 B
+and the wall cells' patch geometry; 389 B at 22,869 cells and 376 B at 43,659 with both),
+so the estimate is 370 B per cell of the solved grid. The whole bounding box's fractions,
 which a mirror grid is cut from, are freed before the solver allocates (80 B per solved cell
 at most). ``tests/test_memory.py``
 holds the estimate to within 15 % of the allocations ``tracemalloc`` sees.
@@ -40,9 +44,9 @@ from typing import Any
 from .errors import ScenarioError
 
 #: bytes per cell of the solved grid held by the CFD model (see the module docstring)
-HELD_BYTES_PER_CELL = 32 + 136 + 10 + 64 * 8 / 7 + 64
+HELD_BYTES_PER_CELL = 32 + 136 + 10 + 64 * 8 / 7 + 64 + 22
 #: with the temporaries of building it and of a step: the estimate's peak per cell
-BYTES_PER_CELL = 348.0
+BYTES_PER_CELL = 370.0
 MIN_CELLS, MAX_CELLS = 1000, 20_000_000
 
 

@@ -63,7 +63,11 @@ class RunawayGuard:
                 "(m/s^2, rad/s, rad/s^2) and values, or lower run.exchange_step")
 
     def _speed(self, t: float) -> None:
-        sp = float(np.max(self.solver.speeds())) if hasattr(self.solver, "speeds") else 0.0
+        s = self.solver
+        if hasattr(s, "velocity_limits"):  # the pass stable_dt and the first sub-step reuse
+            sp = float(np.max(s.velocity_limits()[0]))
+        else:
+            sp = float(np.max(s.speeds())) if hasattr(s, "speeds") else 0.0
         bound = self.FACTOR * math.sqrt(2.0 * self.a_max * self.D)
         if not sp <= bound:
             raise NumericalError(

@@ -78,8 +78,8 @@ def test_memory_needed_against_free(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(memory, "available_bytes", lambda: 3.1e9)
     sc = _sc(cells=20_000_000, symmetry="none")
     need = memory.cfd_grid(sc).bytes()
-    assert need == pytest.approx(348.0 * np.prod(memory.cfd_grid(sc).n))
-    with pytest.raises(ScenarioError, match=r"needs 7\.0 GB of memory, 3\.1 GB free") as exc:
+    assert need == pytest.approx(370.0 * np.prod(memory.cfd_grid(sc).n))
+    with pytest.raises(ScenarioError, match=r"needs 7\.5 GB of memory, 3\.1 GB free") as exc:
         memory.check_memory(sc)
     assert exc.value.key == "slosh.cells"
     # through the CLI: refused before the model is built (build() must not be reached)
@@ -91,10 +91,10 @@ def test_memory_needed_against_free(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(railslosh.build, "build_model", no_build)
     out = tmp_path / "never"
     rc = main(["run", EXAMPLE, "--out", str(out), "--set", "slosh.model=cfd", "--set", "slosh.cell_size=0.02",
-               "--set", "slosh.symmetry=none", "--quiet"])  # 625 x 129 x 129 cells: 3.5 GB
+               "--set", "slosh.symmetry=none", "--quiet"])  # 625 x 129 x 129 cells: 3.8 GB
     err = capsys.readouterr().err.strip()
     assert rc == 2 and len(err.splitlines()) == 1, err
-    assert "slosh.cell_size = 0.02" in err and "needs 3.6 GB of memory, 3.1 GB free" in err, err
+    assert "slosh.cell_size = 0.02" in err and "needs 3.8 GB of memory, 3.1 GB free" in err, err
     assert "slosh.cell_size >=" in err and not out.exists()
 
 

@@ -185,9 +185,9 @@ def test_speed_guard(tmp_path, monkeypatch):
     slosh, model, sc = _cfd_guard(tmp_path)
     bound = 10 * math.sqrt(2 * G * _size(sc))
     motion = TankMotion(0.0, 0.01, model.state(0.0), model.state(0.01))
-    monkeypatch.setattr(slosh.solver, "speeds", lambda: np.array([0.0, 0.0, 0.9 * bound]))
+    monkeypatch.setattr(slosh.solver, "velocity_limits", lambda: (np.array([0.0, 0.0, 0.9 * bound]), 0.0))
     model.guard.before(motion)  # below the bound
-    monkeypatch.setattr(slosh.solver, "speeds", lambda: np.array([0.0, 0.0, 1.1 * bound]))
+    monkeypatch.setattr(slosh.solver, "velocity_limits", lambda: (np.array([0.0, 0.0, 1.1 * bound]), 0.0))
     with pytest.raises(NumericalError) as exc:
         model.advance(0.01)
     assert "liquid speed" in str(exc.value) and f"{bound / 10:.3g} m/s" in str(exc.value)
@@ -200,8 +200,9 @@ def test_substep_guard_before_the_step(tmp_path, monkeypatch):
     slosh, model, _ = _cfd_guard(tmp_path)
     s = slosh.solver
     s.set.max_substeps = 20
-    s.set.courant = "sum"  # the Courant rate from speeds() alone (the local rule reads the faces)
-    monkeypatch.setattr(s, "speeds", lambda: np.array([60.0, 0.0, 0.0]))  # CFL: 0.1 s needs ~45 sub-steps
+    s.set.courant = "sum"  # the Courant rate from the speeds alone (the local rule's rate is the stand-in's 0)
+    # CFL: 0.1 s needs ~45 sub-steps
+    monkeypatch.setattr(s, "velocity_limits", lambda: (np.array([60.0, 0.0, 0.0]), 0.0))
     steps = s.steps
     with pytest.raises(NumericalError, match="sub-steps for one exchange step") as exc:
         model.advance(0.1)

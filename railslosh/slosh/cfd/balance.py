@@ -25,12 +25,12 @@ m g_eff and its moment rho m1 x g_eff exactly, on any grid.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from .vof import EPS_F
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def momentum_moments(
     u: np.ndarray,
     v: np.ndarray,
@@ -46,7 +46,7 @@ def momentum_moments(
     in cell volumes (times rho and the cell volume: kg m/s, kg m^2/s); m_face is the liquid
     (f vol) of the half cells either side, r the face centre. part (nx + 1, 12) is scratch."""
     nx, ny, nz = f.shape
-    for i_ in range(nx + 1):
+    for i_ in prange(nx + 1):  # one slab per i, summed in order below: the same sums on any thread count
         i = np.int64(i_)
         acc = np.zeros(12)
         xf = lo[0] + i * h[0]
@@ -86,24 +86,26 @@ def momentum_moments(
         out[q] = part[:, q].sum()
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def liquid_moments(
     f: np.ndarray,
     vol: np.ndarray,
     nrm: np.ndarray,
     lo: np.ndarray,
     h: np.ndarray,
+    part: np.ndarray,
     out: np.ndarray,
 ) -> None:
     """Moments of the liquid in cell volumes: out[0] = sum f vol, out[1:4] = sum f vol r_liq
     and out[4:10] = (S_xx, S_yy, S_zz, S_xy, S_xz, S_yz) = sum f vol r r^T at the cell
     centres (times m, m^2). In an interface cell the liquid centroid r_liq is the cell
     centre moved by (1 - f) h / 2 against the dominant component of the PLIC normal (exact
-    for a surface parallel to a cell face; ``nrm`` from :func:`.vof.reconstruct` of this f)."""
+    for a surface parallel to a cell face; ``nrm`` from :func:`.vof.reconstruct` of this f).
+    ``part`` (nx, 10) is scratch: one slab per i, summed in order (the same on any thread count)."""
     nx, ny, nz = f.shape
-    for q in range(10):
-        out[q] = 0.0
-    for i in range(nx):
+    for i_ in prange(nx):
+        i = np.int64(i_)
+        acc = np.zeros(10)
         x = lo[0] + (i + 0.5) * h[0]
         for j in range(ny):
             y = lo[1] + (j + 0.5) * h[1]
@@ -113,12 +115,12 @@ def liquid_moments(
                 if m == 0.0:
                     continue
                 z = lo[2] + (k + 0.5) * h[2]
-                out[4] += m * x * x
-                out[5] += m * y * y
-                out[6] += m * z * z
-                out[7] += m * x * y
-                out[8] += m * x * z
-                out[9] += m * y * z
+                acc[4] += m * x * x
+                acc[5] += m * y * y
+                acc[6] += m * z * z
+                acc[7] += m * x * y
+                acc[8] += m * x * z
+                acc[9] += m * y * z
                 c0, c1, c2 = x, y, z  # scalars, not a list: a list is a heap allocation per cell
                 if fc < 1.0 - EPS_F:
                     a0, a1, a2 = abs(nrm[0, i, j, k]), abs(nrm[1, i, j, k]), abs(nrm[2, i, j, k])
@@ -132,10 +134,16 @@ def liquid_moments(
                             c1 -= sh
                         else:
                             c2 -= sh
-                out[0] += m
-                out[1] += m * c0
-                out[2] += m * c1
-                out[3] += m * c2
+                acc[0] += m
+                acc[1] += m * c0
+                acc[2] += m * c1
+                acc[3] += m * c2
+        for q in range(10):
+            part[i, q] = acc[q]
+    for q in range(10):
+        out[q] = 0.0
+        for i in range(nx):
+            out[q] += part[i, q]
 
 
 def unfold_mirror(P: np.ndarray, Q: np.ndarray, S: np.ndarray) -> None:
@@ -147,6 +155,14 @@ def unfold_mirror(P: np.ndarray, Q: np.ndarray, S: np.ndarray) -> None:
     odd = np.outer(ev, 1.0 - ev) + np.outer(1.0 - ev, ev)  # one index y, the other not
     Q *= 2.0 * (1.0 - odd)
     S *= 2.0 * (1.0 - odd)
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b of two 3-vectors: np.cross's arithmetic (a1 b2 - a2 b1, ...) without its
+    general-axis set-up, which costs some 60 us a call (six calls per exchange step)."""
+    a0, a1, a2 = a.tolist()
+    b0, b1, b2 = b.tolist()
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
 
 
 def body_load(
@@ -164,11 +180,11 @@ def body_load(
     (m^4), second moments S (m^5), momentum P (kg m/s) and Q (kg m^2/s); see the module doc."""
     m = rho * volume
     c = m1 / volume
-    F = m * (g - np.cross(al, c) - np.cross(om, np.cross(om, c))) - 2.0 * np.cross(om, P)
+    F = m * (g - cross(al, c) - cross(om, cross(om, c))) - 2.0 * cross(om, P)
     M = (
-        rho * np.cross(m1, g)
+        rho * cross(m1, g)
         - rho * (al * np.trace(S) - S @ al)
-        + rho * np.cross(om, S @ om)
+        + rho * cross(om, S @ om)
         - 2.0 * (om * np.trace(Q) - Q @ om)
     )
     return F, M

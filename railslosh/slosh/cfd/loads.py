@@ -26,12 +26,24 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from .wall_patch import cross, cut_patch, face_load, force_density, gas_wall
+from .wall_patch import (
+    FULL,
+    NSUB,
+    cross,
+    cut_patch,
+    face_load,
+    force_density,
+    gas_wall,
+    inside,
+    patch_frame,
+    patch_load,
+    sample_offset,
+)
 
 
 @njit(cache=True)
 def wall_cells(vol: np.ndarray, ax: np.ndarray, ay: np.ndarray, az: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The cells that can carry a wall load: open (vol > 0) and cut (vol < 1) or with a
+    """The cells that can carry a wall load: open (vol > 0) and cut (vol < ``FULL``) or with a
     closed face. Returns (start (nx+1,), jk (M, 2)): the cells of slab i are
     jk[start[i]:start[i+1]], in increasing (j, k). The grid is fixed, so this is built once."""
     nx, ny, nz = vol.shape
@@ -48,7 +60,7 @@ def wall_cells(vol: np.ndarray, ax: np.ndarray, ay: np.ndarray, az: np.ndarray) 
                     ax[i, j, k] <= 0.0 or ax[i + 1, j, k] <= 0.0 or ay[i, j, k] <= 0.0 or ay[i, j + 1, k] <= 0.0
                     or az[i, j, k] <= 0.0 or az[i, j, k + 1] <= 0.0
                 )
-                if vol[i, j, k] < 1.0 or closed:
+                if vol[i, j, k] < FULL or closed:
                     jk[m, 0] = j
                     jk[m, 1] = k
                     m += 1
@@ -56,10 +68,70 @@ def wall_cells(vol: np.ndarray, ax: np.ndarray, ay: np.ndarray, az: np.ndarray) 
     return start, jk[:m].copy()
 
 
+@njit(cache=True)
+def patch_geometry(
+    start: np.ndarray, jk: np.ndarray, vol: np.ndarray, ax: np.ndarray, ay: np.ndarray, az: np.ndarray,
+    lo: np.ndarray, h: np.ndarray, ymir: bool, ay_mir: np.ndarray,
+) -> np.ndarray:
+    """The fixed geometry of the cut-cell wall patches of the cells ``jk`` (of
+    :func:`wall_cells`), for :func:`.wall_patch.patch_load`: row m = (the mean r_m of the n
+    sample points of :func:`.wall_patch.cut_patch` in the cell (3), m; their central second
+    moments (1/n) sum d d^T, d = r_s - r_m, as (xx, yy, zz, xy, xz, yz), m^2; max |d|, m);
+    zeros for a cell that is not cut or has no patch. Built once per grid (80 B per wall cell)."""
+    nx = vol.shape[0]
+    geo = np.zeros((jk.shape[0], 10))
+    px = np.empty(NSUB * NSUB)
+    py = np.empty(NSUB * NSUB)
+    pz = np.empty(NSUB * NSUB)
+    for i in range(nx):
+        for m in range(start[i], start[i + 1]):
+            j, k = jk[m, 0], jk[m, 1]
+            vc = vol[i, j, k]
+            if vc <= 0.0 or vc >= FULL:
+                continue
+            W0, W1, W2, q0, q1, q2, t10, t11, t12, t20, t21, t22 = patch_frame(i, j, k, vc, ax, ay, az, h, ymir,
+                                                                                 ay_mir)
+            if W0 == 0.0 and W1 == 0.0 and W2 == 0.0:
+                continue
+            n = 0
+            for a in range(NSUB):
+                o1 = sample_offset(a)
+                for b in range(NSUB):
+                    o2 = sample_offset(b)
+                    e0 = q0 + o1 * t10 + o2 * t20
+                    e1 = q1 + o1 * t11 + o2 * t21
+                    e2 = q2 + o1 * t12 + o2 * t22
+                    if inside(e0, e1, e2):
+                        px[n] = lo[0] + (i + e0) * h[0]
+                        py[n] = lo[1] + (j + e1) * h[1]
+                        pz[n] = lo[2] + (k + e2) * h[2]
+                        n += 1
+            if n == 0:  # cut_patch's fallback: the foot of the normal, clamped to the cell
+                px[0] = lo[0] + (i + min(max(q0, 0.0), 1.0)) * h[0]
+                py[0] = lo[1] + (j + min(max(q1, 0.0), 1.0)) * h[1]
+                pz[0] = lo[2] + (k + min(max(q2, 0.0), 1.0)) * h[2]
+                n = 1
+            mx, my, mz = px[:n].mean(), py[:n].mean(), pz[:n].mean()
+            geo[m, 0], geo[m, 1], geo[m, 2] = mx, my, mz
+            r2 = 0.0
+            for s in range(n):
+                d0, d1, d2 = px[s] - mx, py[s] - my, pz[s] - mz
+                geo[m, 3] += d0 * d0 / n
+                geo[m, 4] += d1 * d1 / n
+                geo[m, 5] += d2 * d2 / n
+                geo[m, 6] += d0 * d1 / n
+                geo[m, 7] += d0 * d2 / n
+                geo[m, 8] += d1 * d2 / n
+                r2 = max(r2, d0 * d0 + d1 * d1 + d2 * d2)
+            geo[m, 9] = np.sqrt(r2)
+    return geo
+
+
 @njit(cache=True, parallel=True)
 def wall_loads(
     start: np.ndarray,
     jk: np.ndarray,
+    geo: np.ndarray,
     f: np.ndarray,
     cc: np.ndarray,
     p: np.ndarray,
@@ -92,7 +164,9 @@ def wall_loads(
     then the half tank's; :func:`mirror_loads` adds the mirror image. ``pg``: the gauge
     pressure of the gas cells' bubbles (:mod:`.bubbles`; zeros for the void), acting on the
     gas part (1 - f) of their walls at the wall's area centre. Only the cells of
-    :func:`wall_cells` (``start``, ``jk``) are visited: no other cell has a wall."""
+    :func:`wall_cells` (``start``, ``jk``) are visited: no other cell has a wall; ``geo`` is
+    their :func:`patch_geometry` (a cut-cell patch wholly wet or dry in closed form, one the
+    surface crosses sampled)."""
     nx, ny, nz = f.shape
     for i_ in prange(nx):
         i = np.int64(i_)
@@ -143,8 +217,10 @@ def wall_loads(
             rz = lo[2] + (rk + 0.5) * h[2]
             fx, fy, fz = force_density(rx, ry, rz, g, om, al)
             pref = p[ri, rj, rk]
-            full = vol[i, j, k] >= 1.0
+            full = vol[i, j, k] >= FULL
             if not full:
+                if patch_load(geo, m, i, j, k, pref, rx, ry, rz, fx, fy, fz, rho, ax, ay, az, h, ymir, ay_mir, part):
+                    continue
                 cut_patch(i, j, k, pref, rx, ry, rz, fx, fy, fz, rho, vol[i, j, k], ax, ay, az, lo, h, ymir, ay_mir,
                           part)
                 continue

@@ -101,8 +101,14 @@ def max_speed(q: np.ndarray, mask: np.ndarray, part: np.ndarray) -> float:
     return r
 
 
+@njit(cache=True, inline="always")
+def _nan_max(m: float, x: float) -> float:
+    """max(m, x) where a NaN, once met, wins and stays (numba's max drops it by argument order)."""
+    return x if (not (x <= m) and m == m) else m
+
+
 @njit(cache=True, parallel=True)
-def courant_rate(
+def velocity_limits(
     u: np.ndarray,
     v: np.ndarray,
     w: np.ndarray,
@@ -111,26 +117,39 @@ def courant_rate(
     mw: np.ndarray,
     h: np.ndarray,
     part: np.ndarray,
-) -> float:
-    """max over the cells of sum_d max(|q_d-|, |q_d+|) / h_d over the fluid faces of the cell
-    (the local Courant rate, 1/s; the caller checks the speeds for NaN first). ``part``
-    (nx,) is scratch."""
+    out: np.ndarray,
+) -> None:
+    """One pass for the time step's velocity limits: out[0:3] = max |q_d| over the fluid faces
+    (m/s, as :func:`max_speed`: NaN propagates), out[3] = the local Courant rate of
+    the local Courant rule: the largest over the cells of sum_d max(|q_d-|, |q_d+|) / h_d
+    over the fluid faces of the cell (1/s; meaningless if a speed is NaN). ``part`` (nx, 4) is scratch."""
     nx, ny, nz = mu.shape[0] - 1, mu.shape[1], mu.shape[2]
     for i_ in prange(nx):
         i = np.int64(i_)
+        su = 0.0
+        sv = 0.0
+        sw = 0.0
         r = 0.0
         for j in range(ny):
             for k in range(nz):
-                a = max(abs(u[i, j, k]) if mu[i, j, k] else 0.0, abs(u[i + 1, j, k]) if mu[i + 1, j, k] else 0.0)
-                b = max(abs(v[i, j, k]) if mv[i, j, k] else 0.0, abs(v[i, j + 1, k]) if mv[i, j + 1, k] else 0.0)
-                c = max(abs(w[i, j, k]) if mw[i, j, k] else 0.0, abs(w[i, j, k + 1]) if mw[i, j, k + 1] else 0.0)
-                x = a / h[0] + b / h[1] + c / h[2]
+                a0 = abs(u[i, j, k]) if mu[i, j, k] else 0.0
+                a1 = abs(u[i + 1, j, k]) if mu[i + 1, j, k] else 0.0
+                b0 = abs(v[i, j, k]) if mv[i, j, k] else 0.0
+                b1 = abs(v[i, j + 1, k]) if mv[i, j + 1, k] else 0.0
+                c0 = abs(w[i, j, k]) if mw[i, j, k] else 0.0
+                c1 = abs(w[i, j, k + 1]) if mw[i, j, k + 1] else 0.0
+                su = _nan_max(_nan_max(su, a0), a1)
+                sv = _nan_max(_nan_max(sv, b0), b1)
+                sw = _nan_max(_nan_max(sw, c0), c1)
+                x = max(a0, a1) / h[0] + max(b0, b1) / h[1] + max(c0, c1) / h[2]
                 if not (x <= r):
                     r = x
-        part[i] = r
-    r = 0.0
-    for i in range(nx):
-        x = part[i]
-        if not (x <= r):
-            r = x
-    return r
+        part[i, 0] = su
+        part[i, 1] = sv
+        part[i, 2] = sw
+        part[i, 3] = r
+    for q in range(4):
+        r = 0.0
+        for i in range(nx):
+            r = _nan_max(r, part[i, q])
+        out[q] = r

@@ -74,7 +74,8 @@ class SolverReadout:
         the cell centres. ``fresh=False``: reuse the moments of the last :meth:`centroid`."""
         if fresh:
             self.reconstruct()
-            _balance.liquid_moments(self.f, self.vol, self.nrm, self.lo, self.h, self.out10)
+            with self._threaded():
+                _balance.liquid_moments(self.f, self.vol, self.nrm, self.lo, self.h, self.part10, self.out10)
         vc = self.grid.cell_volume
         vol = float(self.out10[0]) * vc
         m1 = self.out10[1:4] * vc
@@ -236,6 +237,7 @@ class SolverReadout:
         """Return to a state from :meth:`checkpoint` (older ones without the warm start's history too)."""
         self.wall_step = -1
         self.plic_step = -1
+        self.limits_step = -1
         for q, s in zip(self.vel, saved["vel"], strict=True):
             q[:] = s
         self.f[:] = saved["f"]

@@ -42,8 +42,8 @@ from . import repair, vof
 from .bubbles import Bubbles
 from .extrapolation import extrapolate
 from .grid import Grid
-from .loads import wall_cells
-from .momentum import courant_rate, fluid_faces, max_speed, predict
+from .loads import patch_geometry, wall_cells
+from .momentum import fluid_faces, max_speed, predict, velocity_limits
 from .projection import GhostFluidPoisson, correct, dirichlet_rhs, divergence_rhs
 from .readout import SolverReadout
 
@@ -101,9 +101,11 @@ class CFDSolver(SolverReadout):
         )
         self.fr = grid.fractions()
         self.vol = np.ascontiguousarray(grid.vol)
-        self.walls = wall_cells(self.vol, *self.fr)  # the cells with a wall (the grid is fixed)
         self.h = np.asarray(grid.h, float)
         self.lo = np.asarray(grid.lo, float)
+        start, jk = wall_cells(self.vol, *self.fr)  # the cells with a wall (the grid is fixed)
+        self.walls = (start, jk, patch_geometry(start, jk, self.vol, *self.fr, self.lo, self.h, self.mirror,
+                                                self.ay_mir))
         self.area = np.array([self.h[1] * self.h[2], self.h[0] * self.h[2], self.h[0] * self.h[1]])
         shapes = [(n[0] + 1, n[1], n[2]), (n[0], n[1] + 1, n[2]), (n[0], n[1], n[2] + 1)]
         # state
@@ -126,6 +128,10 @@ class CFDSolver(SolverReadout):
         self.part9 = np.zeros((n[0], 9))
         self.part3 = np.zeros((n[0] + 1, 3))
         self.part12 = np.zeros((n[0] + 1, 12))
+        self.part4 = np.zeros((n[0], 4))
+        self.part10 = np.zeros((n[0], 10))
+        self.out4 = np.zeros(4)  # the velocity limits (max |u_d|, local Courant rate) of velocity_limits()
+        self.limits_step = -1  # the sub-step count when out4 was computed (-1: not since the velocity was set)
         self.out12 = np.zeros(12)
         self.out9 = np.zeros(9)
         self.cfl_rate = 0.0  # of the last stable_dt (0 before: the pressure tolerance is div_floor)
@@ -150,7 +156,7 @@ class CFDSolver(SolverReadout):
         self.kin_time = 0.0
         self.steps = 0
         self.step_time = 0.0
-        self.stage_time = dict.fromkeys(("setup", "momentum", "projection", "extrapolation", "vof"), 0.0)
+        self.stage_time = dict.fromkeys(("setup", "momentum", "projection", "extrapolation", "vof", "loads"), 0.0)
         self.pressure_iterations = 0
         self.clipped = 0.0
         self.div_volume = 0.0  # volume the last projection's residual divergence adds in the VOF, cell volumes
@@ -168,7 +174,8 @@ class CFDSolver(SolverReadout):
     def centroid(self) -> np.ndarray:
         """Liquid centroid (cell-centre quadrature), tank frame, m."""
         self.reconstruct()
-        _balance.liquid_moments(self.f, self.vol, self.nrm, self.lo, self.h, self.out10)
+        with self._threaded():
+            _balance.liquid_moments(self.f, self.vol, self.nrm, self.lo, self.h, self.part10, self.out10)
         c = self.out10[1:4] / self.out10[0]
         if self.mirror:
             c[1] = 0.0
@@ -210,6 +217,7 @@ class CFDSolver(SolverReadout):
             level = vof.fill_to_volume(self.f, self.vol, self.lo, self.h, g / np.linalg.norm(g),
                                        self.grid.cell_volume, volume / self.halves)
         self.plic_step = -1
+        self.limits_step = -1
         self.liquid[:] = 0
         for q in self.vel:
             q[:] = 0.0
@@ -222,6 +230,7 @@ class CFDSolver(SolverReadout):
         """Set the VOF field directly (velocity 0)."""
         self.f[:] = np.clip(f, 0.0, 1.0) * (self.vol > 0)
         self.plic_step = -1
+        self.limits_step = -1
         self.liquid[:] = 0
         for q in self.vel:
             q[:] = 0.0
@@ -320,7 +329,9 @@ class CFDSolver(SolverReadout):
         t0 = time.perf_counter()
         self._project(dt, state)
         if self.set.mean_loads:
+            t1 = time.perf_counter()
             self._wall(state)
+            self.stage_time["loads"] += time.perf_counter() - t1
             self.load_sum += dt * self.out9[:6]
             self.load_time += dt
             self.wall_step = self.steps + 1
@@ -337,17 +348,28 @@ class CFDSolver(SolverReadout):
         with self._threaded():  # the grid's thread count also when called from outside advance
             return np.array([max_speed(self.vel[d], self.mask[d], self.part) for d in range(3)])
 
+    def velocity_limits(self) -> tuple[np.ndarray, float]:
+        """(max |u_d| over the fluid faces per direction, m/s; the local Courant rate, 1/s:
+        the largest over the cells of sum_d max |u_d| / h_d over the cell's faces), in one
+        pass (:func:`.momentum.velocity_limits`). The velocity changes only in :meth:`step`
+        (which makes ``steps`` differ from ``limits_step``), :meth:`fill_plane`,
+        :meth:`set_fraction` and ``restore`` (which reset it), so the limits are computed once
+        per sub-step however often they are asked for (the runaway guard, then the first
+        sub-step of the exchange step)."""
+        if self.limits_step != self.steps:
+            with self._threaded():
+                velocity_limits(*self.vel, *self.mask, self.h, self.part4, self.out4)
+            self.limits_step = self.steps
+        return self.out4[:3].copy(), float(self.out4[3])
+
     def stable_dt(self, *states: TankState) -> float:
         """Largest sub-step allowed by the Courant, viscous and gravity-wave limits under every
         one of ``states`` (the velocity's limits are computed once)."""
         s = self.set
-        sp = self.speeds()
+        sp, rate = self.velocity_limits()
         if not np.all(np.isfinite(sp)):
             self._raise_nonfinite()
-        if s.courant == "local":
-            with self._threaded():
-                rate = courant_rate(*self.vel, *self.mask, self.h, self.part)
-        else:
+        if s.courant != "local":
             rate = float(np.sum(sp / self.h))
         self.cfl_rate = rate  # 1/s: the Courant number of a sub-step dt is rate dt (the pressure tolerance)
         dt = s.cfl / rate if rate > 0 else math.inf

@@ -17,6 +17,10 @@ from .vof import plane_alpha
 
 NSUB = 8  # sub-grid per direction on a face crossed by the free surface
 TIE = 1e-9  # normal components closer than this count as equal (the cut-cell patch's tangents)
+# a cell open to within 1e-9 of its volume is full, not cut: the tanks' FAVOR fractions give many
+# interior cells 1 - 2e-16 (on the paper's grid 25,444 of the 35,053 cells below 1), whose wall
+# patch (W of round-off size) carries no load
+FULL = 1.0 - 1e-9
 
 
 @njit(cache=True, inline="always")
@@ -122,10 +126,8 @@ def gas_wall(
     """Add the force pw W and its moment (at the cell centre) of a uniform pressure pw on the
     walls of cell (i, j, k): W = sum_d (a- - a+) A_d e_d, the closed part of its faces."""
     aym = ay_mir[i, k] if (ymir and j == 0) else ay[i, j, k]
-    W0 = (ax[i, j, k] - ax[i + 1, j, k]) * h[1] * h[2]
-    W1 = (aym - ay[i, j + 1, k]) * h[0] * h[2]
-    W2 = (az[i, j, k] - az[i, j, k + 1]) * h[0] * h[1]
-    if vc >= 1.0:  # full cell: its closed faces, each at its own centre
+    W0, W1, W2 = patch_area(i, j, k, ax, ay, az, h, ymir, ay_mir)
+    if vc >= FULL:  # full cell: its closed faces, each at its own centre
         for d in range(3):
             for side in range(2):
                 if d == 0:
@@ -169,28 +171,33 @@ def add_wrench(part: np.ndarray, i: int, F0: float, F1: float, F2: float, M0: fl
 
 
 @njit(cache=True, inline="always")
-def cut_patch(
-    i: int, j: int, k: int, pref: float, rx: float, ry: float, rz: float, fx: float, fy: float, fz: float,
-    rho: float, vc: float, ax: np.ndarray, ay: np.ndarray, az: np.ndarray, lo: np.ndarray, h: np.ndarray,
-    ymir: bool, ay_mir: np.ndarray, part: np.ndarray,
-) -> None:
-    """Add to part[i, 0:6] the pressure force and moment about O of the wall patch of cut cell
-    (i, j, k) (open fraction vc), for the linear pressure p(r) = pref + rho F.(r - r_ref)
-    where positive: the area vector W = (a- - a+) A_d e_d (the divergence theorem on the
-    open part), on the plane that cuts off the open volume fraction normal to W (PLIC of the
-    wall), sampled on NSUB x NSUB points about the foot of the normal from the cell centre."""
-    W0 = (ax[i, j, k] - ax[i + 1, j, k]) * h[1] * h[2]
+def patch_area(
+    i: int, j: int, k: int, ax: np.ndarray, ay: np.ndarray, az: np.ndarray, h: np.ndarray, ymir: bool,
+    ay_mir: np.ndarray,
+) -> tuple[float, float, float]:
+    """The area vector W = sum_d (a- - a+) A_d e_d of the walls in cell (i, j, k), outward
+    (the divergence theorem on its open part; on the mirror plane the whole grid's fraction)."""
     aym = ay_mir[i, k] if (ymir and j == 0) else ay[i, j, k]
-    W1 = (aym - ay[i, j + 1, k]) * h[0] * h[2]
-    W2 = (az[i, j, k] - az[i, j, k + 1]) * h[0] * h[1]
+    return ((ax[i, j, k] - ax[i + 1, j, k]) * h[1] * h[2], (aym - ay[i, j + 1, k]) * h[0] * h[2],
+            (az[i, j, k] - az[i, j, k + 1]) * h[0] * h[1])
+
+
+@njit(cache=True, inline="always")
+def patch_frame(
+    i: int, j: int, k: int, vc: float, ax: np.ndarray, ay: np.ndarray, az: np.ndarray, h: np.ndarray,
+    ymir: bool, ay_mir: np.ndarray,
+):
+    """The wall patch of cut cell (i, j, k) (open fraction vc): its area vector W = (a- - a+)
+    A_d e_d (the divergence theorem on the open part; W = 0: no patch), the foot q of the
+    normal from the cell centre to the plane that cuts off the open fraction normal to W (the
+    PLIC of the wall; index space) and two unit tangents t1, t2 of that plane (index space)."""
+    W0, W1, W2 = patch_area(i, j, k, ax, ay, az, h, ymir, ay_mir)
     if W0 == 0.0 and W1 == 0.0 and W2 == 0.0:
-        return
+        return W0, W1, W2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     m0, m1, m2 = W0 * h[0], W1 * h[1], W2 * h[2]
     alw = plane_alpha(m0, m1, m2, vc)
     mm = m0 * m0 + m1 * m1 + m2 * m2
     t = (alw - 0.5 * (m0 + m1 + m2)) / mm
-    # foot of the normal from the centre (index space), then sample the
-    # wall plane inside the cell on a grid of NSUB x NSUB points
     q0, q1, q2 = 0.5 + t * m0, 0.5 + t * m1, 0.5 + t * m2
     mn = np.sqrt(mm)
     u0, u1, u2 = m0 / mn, m1 / mn, m2 / mn
@@ -206,19 +213,46 @@ def cut_patch(
     tn = np.sqrt(t10 * t10 + t11 * t11 + t12 * t12)
     t10, t11, t12 = t10 / tn, t11 / tn, t12 / tn
     t20, t21, t22 = cross(u0, u1, u2, t10, t11, t12)
+    return W0, W1, W2, q0, q1, q2, t10, t11, t12, t20, t21, t22
+
+
+@njit(cache=True, inline="always")
+def sample_offset(a: int) -> float:
+    """The a-th of NSUB sample offsets along a tangent, index space (the patch spans 1.8 cells)."""
+    return ((a + 0.5) / NSUB - 0.5) * 1.8
+
+
+@njit(cache=True, inline="always")
+def inside(e0: float, e1: float, e2: float) -> bool:
+    return 0.0 <= e0 <= 1.0 and 0.0 <= e1 <= 1.0 and 0.0 <= e2 <= 1.0
+
+
+@njit(cache=True, inline="always")
+def cut_patch(
+    i: int, j: int, k: int, pref: float, rx: float, ry: float, rz: float, fx: float, fy: float, fz: float,
+    rho: float, vc: float, ax: np.ndarray, ay: np.ndarray, az: np.ndarray, lo: np.ndarray, h: np.ndarray,
+    ymir: bool, ay_mir: np.ndarray, part: np.ndarray,
+) -> None:
+    """Add to part[i, 0:6] the pressure force and moment about O of the wall patch of cut cell
+    (i, j, k) (:func:`patch_frame`), for the linear pressure p(r) = pref + rho F.(r - r_ref)
+    where positive, sampled on NSUB x NSUB points of the patch's plane inside the cell about
+    the foot of the normal (:func:`patch_load` is the same for a patch wholly wet or dry)."""
+    W0, W1, W2, q0, q1, q2, t10, t11, t12, t20, t21, t22 = patch_frame(i, j, k, vc, ax, ay, az, h, ymir, ay_mir)
+    if W0 == 0.0 and W1 == 0.0 and W2 == 0.0:
+        return
     cnt = 0
     sp = 0.0
     s0 = 0.0
     s1 = 0.0
     s2 = 0.0
     for a in range(NSUB):
-        o1 = ((a + 0.5) / NSUB - 0.5) * 1.8
+        o1 = sample_offset(a)
         for b in range(NSUB):
-            o2 = ((b + 0.5) / NSUB - 0.5) * 1.8
+            o2 = sample_offset(b)
             e0 = q0 + o1 * t10 + o2 * t20
             e1 = q1 + o1 * t11 + o2 * t21
             e2 = q2 + o1 * t12 + o2 * t22
-            if e0 < 0.0 or e0 > 1.0 or e1 < 0.0 or e1 > 1.0 or e2 < 0.0 or e2 > 1.0:
+            if not inside(e0, e1, e2):
                 continue
             px = lo[0] + (i + e0) * h[0]
             py = lo[1] + (j + e1) * h[1]
@@ -244,3 +278,35 @@ def cut_patch(
         # moment: sum r_s p_s dA x n = (sum p_s r_s / cnt) x W
         e0, e1, e2 = cross(s0 / cnt, s1 / cnt, s2 / cnt, W0, W1, W2)
         add_wrench(part, i, F0, F1, F2, e0, e1, e2)
+
+
+@njit(cache=True, inline="always")
+def patch_load(
+    geo: np.ndarray, m: int, i: int, j: int, k: int, pref: float, rx: float, ry: float, rz: float, fx: float,
+    fy: float, fz: float, rho: float, ax: np.ndarray, ay: np.ndarray, az: np.ndarray, h: np.ndarray, ymir: bool,
+    ay_mir: np.ndarray, part: np.ndarray,
+) -> bool:
+    """:func:`cut_patch` in closed form from the patch's fixed geometry ``geo[m]``
+    (:func:`.loads.patch_geometry`: the mean r_m of the n sample points, their central second
+    moments C = (1/n) sum (r_s - r_m)(r_s - r_m)^T and largest distance R from r_m). p is
+    linear, so where it is positive at every sample (p(r_m) > rho |F| R) the samples' mean
+    pressure is p(r_m) and their mean of p r is p(r_m) r_m + rho C F; where it is nowhere
+    positive (p(r_m) <= -rho |F| R) the patch is dry. Returns False for a patch the surface
+    crosses (the caller samples it): the same sums as the sampling, to round-off."""
+    W0, W1, W2 = patch_area(i, j, k, ax, ay, az, h, ymir, ay_mir)
+    if W0 == 0.0 and W1 == 0.0 and W2 == 0.0:
+        return True
+    mx, my, mz = geo[m, 0], geo[m, 1], geo[m, 2]
+    pm = pref + rho * (fx * (mx - rx) + fy * (my - ry) + fz * (mz - rz))
+    span = rho * np.sqrt(fx * fx + fy * fy + fz * fz) * geo[m, 9]
+    if pm + span <= 0.0:
+        return True
+    if pm - span <= 0.0:
+        return False
+    g0, g1, g2 = rho * fx, rho * fy, rho * fz
+    s0 = pm * mx + geo[m, 3] * g0 + geo[m, 6] * g1 + geo[m, 7] * g2
+    s1 = pm * my + geo[m, 6] * g0 + geo[m, 4] * g1 + geo[m, 8] * g2
+    s2 = pm * mz + geo[m, 7] * g0 + geo[m, 8] * g1 + geo[m, 5] * g2
+    e0, e1, e2 = cross(s0, s1, s2, W0, W1, W2)
+    add_wrench(part, i, pm * W0, pm * W1, pm * W2, e0, e1, e2)
+    return True
