@@ -32,12 +32,12 @@ from .wall_patch import (
     cross,
     cut_patch,
     face_load,
+    fallback_point,
     force_density,
     gas_wall,
-    inside,
     patch_frame,
     patch_load,
-    sample_offset,
+    sample_point,
 )
 
 
@@ -95,21 +95,13 @@ def patch_geometry(
                 continue
             n = 0
             for a in range(NSUB):
-                o1 = sample_offset(a)
                 for b in range(NSUB):
-                    o2 = sample_offset(b)
-                    e0 = q0 + o1 * t10 + o2 * t20
-                    e1 = q1 + o1 * t11 + o2 * t21
-                    e2 = q2 + o1 * t12 + o2 * t22
-                    if inside(e0, e1, e2):
-                        px[n] = lo[0] + (i + e0) * h[0]
-                        py[n] = lo[1] + (j + e1) * h[1]
-                        pz[n] = lo[2] + (k + e2) * h[2]
+                    ok, x, y, z = sample_point(i, j, k, a, b, q0, q1, q2, t10, t11, t12, t20, t21, t22, lo, h)
+                    if ok:
+                        px[n], py[n], pz[n] = x, y, z
                         n += 1
-            if n == 0:  # cut_patch's fallback: the foot of the normal, clamped to the cell
-                px[0] = lo[0] + (i + min(max(q0, 0.0), 1.0)) * h[0]
-                py[0] = lo[1] + (j + min(max(q1, 0.0), 1.0)) * h[1]
-                pz[0] = lo[2] + (k + min(max(q2, 0.0), 1.0)) * h[2]
+            if n == 0:  # cut_patch's fallback
+                px[0], py[0], pz[0] = fallback_point(i, j, k, q0, q1, q2, lo, h)
                 n = 1
             mx, my, mz = px[:n].mean(), py[:n].mean(), pz[:n].mean()
             geo[m, 0], geo[m, 1], geo[m, 2] = mx, my, mz

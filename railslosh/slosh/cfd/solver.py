@@ -248,8 +248,9 @@ class CFDSolver(SolverReadout):
 
     # ------------------------------------------------------------------ time stepping
 
-    def _project(self, dt: float, st: TankState, update_velocity: bool = True, div_tol: float = 0.0) -> None:
-        """Steps 1-4 of the module docstring."""
+    def _project(self, dt: float, st: TankState, update_velocity: bool = True, div_tol: float | None = None) -> None:
+        """Steps 1-4 of the module docstring (``div_tol``: a fixed pressure tolerance instead of
+        the flow-relative rule of :class:`SolverSettings`)."""
         s = self.set
         u, v, w = self.vel
         clock = time.perf_counter
@@ -274,7 +275,7 @@ class CFDSolver(SolverReadout):
         divergence_rhs(self.liquid, *self.star, *self.fr, self.area, self.rho / dt, self.b)
         if self.bubbles is not None:
             dirichlet_rhs(self.liquid, self.pg, *self.fr, *self.poisson.thetas, self.poisson.k, self.b)
-        frac = div_tol or min(s.div_tol, max(s.div_floor, s.div_rel * self.cfl_rate * dt))
+        frac = div_tol if div_tol is not None else min(s.div_tol, max(s.div_floor, s.div_rel * self.cfl_rate * dt))
         tol = frac * self.rho * self.grid.cell_volume / dt**2
         self.poisson.solve(self.b, self.p, tol, s.maxit, self.t)
         # D u = -(dt / rho) r after the correction, so the VOF's c_i D u dt adds -(dt^2 / rho) sum r

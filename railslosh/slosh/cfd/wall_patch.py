@@ -217,14 +217,29 @@ def patch_frame(
 
 
 @njit(cache=True, inline="always")
-def sample_offset(a: int) -> float:
-    """The a-th of NSUB sample offsets along a tangent, index space (the patch spans 1.8 cells)."""
-    return ((a + 0.5) / NSUB - 0.5) * 1.8
+def sample_point(
+    i: int, j: int, k: int, a: int, b: int, q0: float, q1: float, q2: float, t10: float, t11: float, t12: float,
+    t20: float, t21: float, t22: float, lo: np.ndarray, h: np.ndarray,
+) -> tuple[bool, float, float, float]:
+    """The (a, b)-th of the NSUB x NSUB sample points of a cut cell's wall patch (the frame of
+    :func:`patch_frame`; the points span 1.8 cells along each tangent): (whether it lies in
+    the cell, x, y, z)."""
+    o1 = ((a + 0.5) / NSUB - 0.5) * 1.8
+    o2 = ((b + 0.5) / NSUB - 0.5) * 1.8
+    e0 = q0 + o1 * t10 + o2 * t20
+    e1 = q1 + o1 * t11 + o2 * t21
+    e2 = q2 + o1 * t12 + o2 * t22
+    ok = 0.0 <= e0 <= 1.0 and 0.0 <= e1 <= 1.0 and 0.0 <= e2 <= 1.0
+    return ok, lo[0] + (i + e0) * h[0], lo[1] + (j + e1) * h[1], lo[2] + (k + e2) * h[2]
 
 
 @njit(cache=True, inline="always")
-def inside(e0: float, e1: float, e2: float) -> bool:
-    return 0.0 <= e0 <= 1.0 and 0.0 <= e1 <= 1.0 and 0.0 <= e2 <= 1.0
+def fallback_point(
+    i: int, j: int, k: int, q0: float, q1: float, q2: float, lo: np.ndarray, h: np.ndarray
+) -> tuple[float, float, float]:
+    """The point a patch with no sample in its cell is taken at: the foot of the normal, clamped to the cell."""
+    return (lo[0] + (i + min(max(q0, 0.0), 1.0)) * h[0], lo[1] + (j + min(max(q1, 0.0), 1.0)) * h[1],
+            lo[2] + (k + min(max(q2, 0.0), 1.0)) * h[2])
 
 
 @njit(cache=True, inline="always")
@@ -246,17 +261,10 @@ def cut_patch(
     s1 = 0.0
     s2 = 0.0
     for a in range(NSUB):
-        o1 = sample_offset(a)
         for b in range(NSUB):
-            o2 = sample_offset(b)
-            e0 = q0 + o1 * t10 + o2 * t20
-            e1 = q1 + o1 * t11 + o2 * t21
-            e2 = q2 + o1 * t12 + o2 * t22
-            if not inside(e0, e1, e2):
+            ok, px, py, pz = sample_point(i, j, k, a, b, q0, q1, q2, t10, t11, t12, t20, t21, t22, lo, h)
+            if not ok:
                 continue
-            px = lo[0] + (i + e0) * h[0]
-            py = lo[1] + (j + e1) * h[1]
-            pz = lo[2] + (k + e2) * h[2]
             cnt += 1
             pw = pref + rho * (fx * (px - rx) + fy * (py - ry) + fz * (pz - rz))
             if pw > 0.0:
@@ -265,9 +273,7 @@ def cut_patch(
                 s1 += pw * py
                 s2 += pw * pz
     if cnt == 0:
-        px = lo[0] + (i + min(max(q0, 0.0), 1.0)) * h[0]
-        py = lo[1] + (j + min(max(q1, 0.0), 1.0)) * h[1]
-        pz = lo[2] + (k + min(max(q2, 0.0), 1.0)) * h[2]
+        px, py, pz = fallback_point(i, j, k, q0, q1, q2, lo, h)
         pw = pref + rho * (fx * (px - rx) + fy * (py - ry) + fz * (pz - rz))
         cnt = 1
         if pw > 0.0:
