@@ -242,7 +242,7 @@ def fallback_point(
             lo[2] + (k + min(max(q2, 0.0), 1.0)) * h[2])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)  # not inlined: only the patches the surface crosses come here (compile time)
 def cut_patch(
     i: int, j: int, k: int, pref: float, rx: float, ry: float, rz: float, fx: float, fy: float, fz: float,
     rho: float, vc: float, ax: np.ndarray, ay: np.ndarray, az: np.ndarray, lo: np.ndarray, h: np.ndarray,
