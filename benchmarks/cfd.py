@@ -56,9 +56,9 @@ BYTES = {
     "projection": 3 * 65 + 89 + 32 + 57 + 56 + PCG_ITERATION - 152 + 3 * 34,
     "extrapolation": 3 * (3 * 27 + 16),  # per direction: three layers, reset and copy
     "vof": 2 * 48 + 3 * (72 + 49) + 3 * 56 + 24,  # 2 PLIC, 3 sweeps (fluxes, update), repair
-    # the wall integral: about one cell in seven has a wall (f, c, p, vol, 6 open fractions,
-    # u, v, w: ~100 B each), per grid cell
-    "loads": 14,
+    # the wall integral: 19 % of the cells have a wall on the paper's grid (f, c, p, vol, 6 open
+    # fractions, u, v, w, the patch geometry: ~100 B each), per grid cell
+    "loads": 19,
 }
 
 

@@ -120,9 +120,9 @@ def velocity_limits(
     out: np.ndarray,
 ) -> None:
     """One pass for the time step's velocity limits: out[0:3] = max |q_d| over the fluid faces
-    (m/s, as :func:`max_speed`: NaN propagates), out[3] = the local Courant rate of
-    the local Courant rule: the largest over the cells of sum_d max(|q_d-|, |q_d+|) / h_d
-    over the fluid faces of the cell (1/s; meaningless if a speed is NaN). ``part`` (nx, 4) is scratch."""
+    (m/s, as :func:`max_speed`: NaN propagates), out[3] = the local Courant rate: the largest
+    over the cells of sum_d max(|q_d-|, |q_d+|) / h_d over the fluid faces of the cell (1/s;
+    meaningless if a speed is NaN). ``part`` (nx, 4) is scratch."""
     nx, ny, nz = mu.shape[0] - 1, mu.shape[1], mu.shape[2]
     for i_ in prange(nx):
         i = np.int64(i_)

@@ -73,9 +73,7 @@ class SolverReadout:
         of the liquid, whole tank; m1 with the PLIC centroids of the interface cells, S at
         the cell centres. ``fresh=False``: reuse the moments of the last :meth:`centroid`."""
         if fresh:
-            self.reconstruct()
-            with self._threaded():
-                _balance.liquid_moments(self.f, self.vol, self.nrm, self.lo, self.h, self.part10, self.out10)
+            self.liquid_moments()
         vc = self.grid.cell_volume
         vol = float(self.out10[0]) * vc
         m1 = self.out10[1:4] * vc
@@ -235,9 +233,7 @@ class SolverReadout:
 
     def restore(self, saved: dict) -> None:
         """Return to a state from :meth:`checkpoint` (older ones without the warm start's history too)."""
-        self.wall_step = -1
-        self.plic_step = -1
-        self.limits_step = -1
+        self.forget()
         for q, s in zip(self.vel, saved["vel"], strict=True):
             q[:] = s
         self.f[:] = saved["f"]

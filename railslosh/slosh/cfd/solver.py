@@ -173,13 +173,18 @@ class CFDSolver(SolverReadout):
 
     def centroid(self) -> np.ndarray:
         """Liquid centroid (cell-centre quadrature), tank frame, m."""
-        self.reconstruct()
-        with self._threaded():
-            _balance.liquid_moments(self.f, self.vol, self.nrm, self.lo, self.h, self.part10, self.out10)
+        self.liquid_moments()
         c = self.out10[1:4] / self.out10[0]
         if self.mirror:
             c[1] = 0.0
         return c
+
+    def liquid_moments(self) -> None:
+        """The liquid's volume and first and second moments into out10 (cell volumes;
+        :func:`.balance.liquid_moments`, with the PLIC planes of this f)."""
+        self.reconstruct()
+        with self._threaded():
+            _balance.liquid_moments(self.f, self.vol, self.nrm, self.lo, self.h, self.part10, self.out10)
 
     def reconstruct(self) -> None:
         """The PLIC planes (nrm, alpha) of the fractions f, unless they are those of this f
@@ -216,27 +221,32 @@ class CFDSolver(SolverReadout):
         with self._threaded():
             level = vof.fill_to_volume(self.f, self.vol, self.lo, self.h, g / np.linalg.norm(g),
                                        self.grid.cell_volume, volume / self.halves)
-        self.plic_step = -1
-        self.limits_step = -1
-        self.liquid[:] = 0
-        for q in self.vel:
-            q[:] = 0.0
-        if self.bubbles is not None:
-            self.bubbles.started = False  # a new gas layout: every bubble at p0
-        self.volume0 = self.liquid_volume()
+        self._new_fraction()
         return level
 
     def set_fraction(self, f: np.ndarray) -> None:
         """Set the VOF field directly (velocity 0)."""
         self.f[:] = np.clip(f, 0.0, 1.0) * (self.vol > 0)
-        self.plic_step = -1
-        self.limits_step = -1
+        self._new_fraction()
+
+    def _new_fraction(self) -> None:
+        """After f was set from outside the time stepping: the liquid at rest, its volume the
+        reference of the drift, every bubble at p0, nothing cached."""
+        self.forget()
         self.liquid[:] = 0
         for q in self.vel:
             q[:] = 0.0
         if self.bubbles is not None:
             self.bubbles.started = False  # a new gas layout: every bubble at p0
         self.volume0 = self.liquid_volume()
+
+    def forget(self) -> None:
+        """Drop what is cached per sub-step count (the PLIC planes, the velocity limits, the
+        last wall integral), for a state set from outside :meth:`step`, where the count need
+        not change."""
+        self.plic_step = -1
+        self.limits_step = -1
+        self.wall_step = -1
 
     def equilibrate(self, state: TankState) -> None:
         """Pressure of the liquid at rest under ``state`` (one projection of u = 0)."""
