@@ -31,6 +31,10 @@ so the estimate is 370 B per cell of the solved grid. The whole bounding box's f
 which a mirror grid is cut from, are freed before the solver allocates (80 B per solved cell
 at most). ``tests/test_memory.py``
 holds the estimate to within 15 % of the allocations ``tracemalloc`` sees.
+
+The two-phase air (``slosh.gas = "air"``) holds more: each phase's stencil velocities and the
+gas's predicted velocities (3 x 3 faces), the face densities (3 faces), the gas fraction --
+13 x 8 B; each phase's fluid faces -- 6 x 1 B: 110 B per cell, ``AIR_BYTES_PER_CELL``.
 """
 
 from __future__ import annotations
@@ -47,6 +51,8 @@ from .errors import ScenarioError
 HELD_BYTES_PER_CELL = 32 + 136 + 10 + 64 * 8 / 7 + 64 + 22
 #: with the temporaries of building it and of a step: the estimate's peak per cell
 BYTES_PER_CELL = 370.0
+#: what slosh.gas = "air" adds per cell (see the module docstring)
+AIR_BYTES_PER_CELL = 13 * 8 + 6
 MIN_CELLS, MAX_CELLS = 1000, 20_000_000
 
 
@@ -59,6 +65,7 @@ class CFDGrid:
     box_cells: int
     extent: tuple[float, float, float]
     mirror: bool
+    gas: str = "void"
 
     @property
     def cells(self) -> int:
@@ -66,7 +73,7 @@ class CFDGrid:
 
     def bytes(self) -> float:
         """Estimated peak memory of the CFD model, bytes."""
-        return BYTES_PER_CELL * self.cells
+        return (BYTES_PER_CELL + (AIR_BYTES_PER_CELL if self.gas == "air" else 0.0)) * self.cells
 
 
 def cfd_grid(scenario: Any, tank: Any = None, mirror: bool | None = None) -> CFDGrid:
@@ -94,7 +101,7 @@ def cfd_grid(scenario: Any, tank: Any = None, mirror: bool | None = None) -> CFD
     box_cells = n[0] * n[1] * n[2]
     if mirror:
         n[1] //= 2
-    return CFDGrid((n[0], n[1], n[2]), box_cells, extent, mirror)  # type: ignore[arg-type]
+    return CFDGrid((n[0], n[1], n[2]), box_cells, extent, mirror, str(sc.gas))  # type: ignore[arg-type]
 
 
 def available_bytes() -> float | None:

@@ -233,7 +233,8 @@ class SloshConfig(BaseModel):
     cfl: float = Field(0.4, gt=0, le=1, description="CFD: target CFL number of the adaptive time step, dimensionless; 0 < cfl <= 1.")
     courant: Literal["local", "sum"] = Field("local", description="CFD: how the time step's Courant number is measured. 'local': the largest over the cells of the cell's own sum over x, y, z of |u_d| dt / h_d (the bound the advection scheme needs in every cell); 'sum': the sum over x, y, z of the largest |u_d| dt / h_d anywhere (more conservative where the fastest u, v, w are in different cells; the rule before 2026-12, up to 1.3x more sub-steps).")
     symmetry: Literal["auto", "mirror", "none"] = Field("auto", description="CFD: use the y = 0 mirror plane of a straight-braking run. 'mirror': solve the half y >= 0 with a symmetry plane (half the cells at the same resolution; the lateral force and the roll and yaw moments, which the half cannot carry, are the quasi-static liquid's first-order response: no transverse sloshing); 'none': the whole tank; 'auto': 'mirror' when the tank and the motion are both mirror-symmetric (coupled straight braking, prescribed braking, a table whose lateral, roll and yaw columns are zero to round-off: |ay| <= 1e-12 g, |wx|, |wz| <= 1e-12 rad/s, |alphax|, |alphaz| <= 1e-12 rad/s^2), else 'none'.")
-    gas: Literal["void", "adiabatic"] = Field("void", description="CFD: the gas above the liquid. 'void': a void at constant pressure (trapped pockets collapse); 'adiabatic' (experimental): every connected gas region a bubble at a uniform pressure p = gas_pressure (V0 / V)^gas_gamma (an air cushion for pockets the liquid closes; a single ullage keeps p0, so the void model's loads there; not yet stable for roof impacts at 95 % fill, docs/cfd.md).")
+    gas: Literal["void", "adiabatic", "air"] = Field("void", description="CFD: the gas above the liquid. 'void': a void at constant pressure (trapped pockets collapse); 'adiabatic' (experimental): every connected gas region a bubble at a uniform pressure p = gas_pressure (V0 / V)^gas_gamma (an air cushion for pockets the liquid closes; a single ullage keeps p0, so the void model's loads there; not yet stable for roof impacts at 95 % fill, docs/cfd.md); 'air': two-phase, the gas solved as an incompressible fluid of density gas_density (its flow and inertia cushion a near-full tank's roof impacts: the choice above about 90 % fill; about 1.7 times the void's cost per cell and step; docs/cfd.md, 'Two-phase air').")
+    gas_density: float = Field(1.204, gt=0.0, le=100.0, description="CFD, gas = 'air': the gas's density, kg/m^3; > 0 .. 100, below the liquid's (air at 20 C, 1 atm: 1.204).")
     gas_pressure: float = Field(101325.0, ge=1000.0, le=1.0e7, description="CFD, gas = 'adiabatic': absolute gas pressure at the start, Pa; 1e3 .. 1e7 (1 atm: 101325).")
     gas_gamma: float = Field(1.4, ge=1.0, le=1.67, description="CFD, gas = 'adiabatic': exponent of p V^gamma = const, dimensionless; 1 (isothermal) .. 1.67 (monatomic), air 1.4.")
 
@@ -418,6 +419,9 @@ def scenario_from_dict(data: dict) -> Scenario:
         sc = Scenario.model_validate(data)
     except ValidationError as exc:
         raise _error_from_validation(exc, data) from None
+    if sc.slosh.gas == "air" and sc.slosh.gas_density >= sc.liquid.density:
+        raise ScenarioError("slosh.gas_density", sc.slosh.gas_density,
+                            f"must be below liquid.density = {sc.liquid.density:g} kg/m^3 (gas = 'air')")
     return sc
 
 

@@ -38,7 +38,7 @@ def _loads_over(s, start: np.ndarray, jk: np.ndarray, st: TankState) -> np.ndarr
     out = np.zeros(9)
     geo = _loads.patch_geometry(start, jk, s.vol, *s.fr, s.lo, s.h, s.mirror, s.ay_mir)
     _loads.wall_loads(start, jk, geo, s.f, s.liquid, s.p, *s.vel, s.vol, *s.fr, s.lo, s.h, s.rho, s.mu, g, om, al,
-                      s.part9, out, s.mirror, s.ay_mir, s.pg)
+                      s.part9, out, s.mirror, s.ay_mir, s.pg, np.zeros(len(jk)))
     return out
 
 

@@ -43,8 +43,8 @@ def test_estimate_matches_traced_allocations():
     numba's compiled code is not counted)."""
     _, model = build(_sc(cells=2000))
     model.advance(0.01)
-    for sym in ("mirror", "none"):
-        sc = _sc(cells=40000, symmetry=sym)
+    for sym, gas in (("mirror", "void"), ("none", "void"), ("mirror", "air")):
+        sc = _sc(cells=40000, symmetry=sym, gas=gas)
         est = memory.cfd_grid(sc).bytes()
         tracemalloc.start()
         try:
@@ -54,7 +54,8 @@ def test_estimate_matches_traced_allocations():
             peak = tracemalloc.get_traced_memory()[1]
         finally:
             tracemalloc.stop()
-        print(f"\n{sym}: {slosh.solver.grid.cells} cells, estimate {est / 1e6:.1f} MB, traced peak {peak / 1e6:.1f} MB")
+        print(f"\n{sym}, {gas}: {slosh.solver.grid.cells} cells, estimate {est / 1e6:.1f} MB, "
+              f"traced peak {peak / 1e6:.1f} MB")
         assert 0.85 < peak / est < 1.15
 
 

@@ -1,10 +1,10 @@
-"""A near-full box tank in braking: railslosh's CFD (void and adiabatic gas) against OpenFOAM.
+"""A near-full box tank in braking: railslosh's CFD (void, adiabatic and two-phase air) against OpenFOAM.
 
 An independent two-phase check of the air cushion (issue #13): the same liquid and motion
 solved by OpenFOAM's ``interFoam`` (incompressible water and air, density ratio 1000:1.2,
 algebraic VOF with interface compression; Debian's ``openfoam`` package, v1912) and by the
-railslosh CFD model with ``slosh.gas = "void"`` and ``"adiabatic"``, and by railslosh's
-mechanical analogue (the model of the fill map).
+railslosh CFD model with ``slosh.gas = "void"``, ``"adiabatic"`` and ``"air"`` (two-phase), and
+by railslosh's mechanical analogue (the model of the fill map).
 
 The case: a box tank 12.5 m long and 2.57 m high (the paper tank's length and diameter),
 water, fill 95 % of the height, braking from 5 m/s at a(t) = 0.49 (1 - exp(-t / 1 s)) m/s^2
@@ -26,8 +26,11 @@ over the run; ``--figure`` draws F_x(t) / (m_f a) of every run. Not a test: it n
 OpenFOAM (``apt-get install openfoam``) and several minutes.
 
     python validation/openfoam_95.py [--fill 0.95] [--end 20] [--foam-cells 100x20 200x40]
-        [--sizes 0.1285 0.06425] [--cells] [--width 0.514] [--gas void adiabatic mechanical] [--work /tmp/of95]
-        [--figure FILE] [--save FILE.npz]
+        [--sizes 0.1285 0.06425] [--cells] [--width 0.514] [--gas void adiabatic air mechanical]
+        [--work /tmp/of95] [--figure FILE] [--save FILE.npz] [--load FILE.npz ...]
+
+``--load`` adds runs an earlier ``--save`` wrote (e.g. the interFoam grids, so that railslosh
+runs are compared with them without rerunning OpenFOAM: ``--foam-cells`` with no grid).
 """
 
 from __future__ import annotations
@@ -230,16 +233,23 @@ def main() -> None:
                     help="railslosh cell sizes, m (the interFoam grids' cell heights: 2.57 m / 20, / 40)")
     ap.add_argument("--width", type=float, default=4 * 0.1285,
                     help="railslosh box width, m (the flow is uniform across it; narrow keeps the cells few)")
-    ap.add_argument("--gas", nargs="+", default=["void", "adiabatic", "mechanical"],
+    ap.add_argument("--gas", nargs="*", default=["void", "adiabatic", "air", "mechanical"],
                     help="slosh.gas of the railslosh CFD runs; 'mechanical': the mechanical analogue instead")
     ap.add_argument("--work", default="/tmp/of95")
     ap.add_argument("--figure", default=None)
     ap.add_argument("--save", default=None, help="write every run's F_x / (m_f a) history to this .npz")
+    ap.add_argument("--load", nargs="*", default=[], help="add the runs saved (--save) in these .npz files")
     a = ap.parse_args()
     if a.foam_cells and shutil.which("interFoam") is None:
         raise SystemExit("interFoam not found: apt-get install openfoam (or pass --foam-cells with no grids)")
     m_per_depth = RHO_W * L * a.fill * H  # liquid mass per metre of depth (the 2-D case)
     runs: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    for path in a.load:
+        with np.load(path) as saved:
+            for k in saved.files:
+                key = k.replace("_", " ")
+                runs[key] = (saved[k][0], saved[k][1])
+                report(key, "(loaded)", runs[key], a.end, float("nan"))
     print(f"box {L} x {H} m, fill {a.fill:.0%}, braking from {V0} m/s at {A} (1 - exp(-t/{TAU})) m/s^2, "
           f"stop at {t_stop():.2f} s, {a.end} s; largest |F_x| / (m_f a)")
     print("solver                       grid          0.01 s mean  at t s   0.1 s mean  at t s   wall s")
@@ -285,26 +295,33 @@ def report(key: str, grid: str, run: tuple[np.ndarray, np.ndarray], end: float, 
 
 
 def figure(runs: dict, path: str, fill: float) -> None:
-    """F_x / (m_f a) against t, 0.01 s means: interFoam with the void and the mechanical
-    analogue (top), with the adiabatic gas (bottom)."""
+    """F_x / (m_f a) against t, 0.01 s means: interFoam in every panel, one panel per railslosh
+    gas model (the mechanical analogue with the void)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(2, 1, figsize=(9, 6.4), sharex=True)
+    def panel(k: str) -> str:
+        kind = k.split()[1]
+        return "void" if kind == "mechanical" else kind
+
+    kinds = list(dict.fromkeys(panel(k) for k in runs if not k.startswith("interFoam"))) or ["void"]
+    fig, axes = plt.subplots(len(kinds), 1, figsize=(9, 3.2 * len(kinds)), sharex=True, squeeze=False)
+    axes = axes[:, 0]
     for k, (t, f) in runs.items():
         tw, fw = window_means(t, f, 0.01, float(t[-1]))
-        where = [0, 1] if k.startswith("interFoam") else [1] if "adiabatic" in k else [0]
+        where = range(len(kinds)) if k.startswith("interFoam") else [kinds.index(panel(k))]
         for j in where:
             axes[j].plot(tw, fw, lw=1.2 if k.startswith("interFoam") else 0.7, label=k)
-    for ax, what in zip(axes, ("void and mechanical analogue", "adiabatic gas"), strict=True):
+    for ax, kind in zip(axes, kinds, strict=True):
         ax.axhline(2.0, color="k", ls=":", lw=0.8)
         ax.set_ylabel("F_x / (m_f a), 0.01 s means")
+        what = "void and mechanical analogue" if kind == "void" else f"gas = {kind!r}"
         ax.set_title(f"box tank 12.5 x 2.57 m, {fill:.0%} fill, braking 0.49 m/s^2 from 5 m/s: interFoam and {what}",
                      fontsize=9)
         ax.legend(fontsize=7)
-    axes[1].set_xlabel("t, s")
+    axes[-1].set_xlabel("t, s")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     print(f"figure: {path}")

@@ -146,6 +146,7 @@ def wall_loads(
     ymir: bool,
     ay_mir: np.ndarray,
     pg: np.ndarray,
+    floor: np.ndarray,
 ) -> None:
     """out[0:3] = pressure + shear force of the liquid on the walls, out[3:6] = its moment
     about O, out[6:9] = the shear force alone; tank frame. part (nx, 9) is scratch.
@@ -158,7 +159,10 @@ def wall_loads(
     gas part (1 - f) of their walls at the wall's area centre. Only the cells of
     :func:`wall_cells` (``start``, ``jk``) are visited: no other cell has a wall; ``geo`` is
     their :func:`patch_geometry` (a cut-cell patch wholly wet or dry in closed form, one the
-    surface crosses sampled)."""
+    surface crosses sampled). ``floor`` (per wall cell, Pa; zeros for a single-phase gas):
+    the wall pressure is max(p(r), floor), i.e. floor uniformly on the cell's walls plus the
+    positive part of p(r) - floor (the two-phase gas's pressure in place of the void's 0,
+    :func:`.two_phase.wall_floor`)."""
     nx, ny, nz = f.shape
     for i_ in prange(nx):
         i = np.int64(i_)
@@ -175,7 +179,11 @@ def wall_loads(
             zc = lo[2] + (k + 0.5) * h[2]
             if pg[i, j, k] != 0.0 and not cc[i, j, k] and fc < 1.0:
                 gas_wall(i, j, k, xc, yc, zc, (1.0 - fc) * pg[i, j, k], vol[i, j, k], ax, ay, az, h,
-                          ymir, ay_mir, part)
+                          ymir, ay_mir, part, xc, yc, zc)
+            pfl = floor[m]
+            if pfl != 0.0:  # uniform on the walls, the cut patch's at its centroid
+                gas_wall(i, j, k, xc, yc, zc, pfl, vol[i, j, k], ax, ay, az, h, ymir, ay_mir, part,
+                         geo[m, 0], geo[m, 1], geo[m, 2])
             if fc <= 0.0:
                 continue
             # pressure reference: the cell itself or its deepest liquid neighbour
@@ -208,7 +216,7 @@ def wall_loads(
             ry = lo[1] + (rj + 0.5) * h[1]
             rz = lo[2] + (rk + 0.5) * h[2]
             fx, fy, fz = force_density(rx, ry, rz, g, om, al)
-            pref = p[ri, rj, rk]
+            pref = p[ri, rj, rk] - pfl
             full = vol[i, j, k] >= FULL
             if not full:
                 if patch_load(geo, m, i, j, k, pref, rx, ry, rz, fx, fy, fz, rho, ax, ay, az, h, ymir, ay_mir, part):

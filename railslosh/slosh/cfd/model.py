@@ -15,7 +15,8 @@ angular momentum the solver carries, over the step):
 
 F_wall,mean the wall integral's mean over the step's sub-steps (the impulse the liquid gives
 the tank over the step, divided by dt: what the wagon, which holds the load constant over an
-exchange step, must receive; the balance is a step mean too), tau = ``balance_time`` (0.5 s),
+exchange step, must receive; the balance is a step mean too), tau = ``balance_time`` (0.5 s;
+infinite with ``gas = "air"``, :attr:`CFDModel.balance_time`),
 C at the start the exact offset at rest. At rest the loads are the weight and its moment to
 round-off on any grid; in motion their time integral over more than tau is the discrete
 momentum's, while single steps keep the wall integral's smoothness (the balance jumps when
@@ -33,6 +34,7 @@ are the quasi-static liquid's first-order response (:mod:`.lateral`).
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -107,7 +109,7 @@ class CFDModel(SloshModel):
             grid = tank_grid(tank, cells=sl.cells, cell_size=sl.cell_size, mirror_y=mirror)
         frozen = frozen_liquid(tank, lc.fill, lc.density) if hasattr(tank, "liquid_at_rest") else None
         settings = SolverSettings(cfl=sl.cfl, courant=sl.courant, gas=sl.gas, gas_pressure=sl.gas_pressure,
-                                  gas_gamma=sl.gas_gamma)
+                                  gas_gamma=sl.gas_gamma, gas_density=sl.gas_density)
         model = cls(grid, lc.fill, lc.density, lc.viscosity, scenario.run.gravity, frozen, settings)
         if getattr(tank, "axisymmetric_x", False):
             model.wagon_frozen = without_roll_inertia(model.frozen)
@@ -154,6 +156,17 @@ class CFDModel(SloshModel):
         come from the solver one exchange step late."""
         return None if self.lateral is None else self.lateral.response(state)
 
+    @property
+    def balance_time(self) -> float:
+        """tau of the blend, s: ``SolverSettings.balance_time``, by default 0.5 s, and infinite
+        with ``gas = "air"`` (C stays the rest offset: in the two-phase model the interface
+        cells' one velocity for both phases puts an O(h) error into the discrete momentum,
+        2.5-4 % of the peak at 50 %, docs/cfd.md "Two-phase air")."""
+        tau = self.solver.set.balance_time
+        if tau is not None:
+            return float(tau)
+        return math.inf if self.solver.two_phase else 0.5
+
     def _loads(self, state: TankState, start: tuple | None, dt: float) -> Loads:
         out = self._solver_loads(state, start, dt)
         return out if self.lateral is None else self.lateral.apply(out, state)
@@ -173,7 +186,7 @@ class CFDModel(SloshModel):
             self._blend = bal - np.concatenate([wall.force, wall.moment])
         else:
             ref = mean if mean is not None else np.concatenate([wall.force, wall.moment])
-            self._blend += dt / (s.set.balance_time + dt) * (bal - ref - self._blend)
+            self._blend += dt / (self.balance_time + dt) * (bal - ref - self._blend)
         for q, c in enumerate("xyz"):
             extra[f"wall_force_{c}"] = float(wall.force[q])
             extra[f"wall_moment_{c}"] = float(wall.moment[q])

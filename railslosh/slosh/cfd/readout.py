@@ -15,6 +15,7 @@ from ...errors import NumericalError
 from ..base import Loads, TankState
 from . import balance as _balance
 from . import loads as _loads
+from .two_phase import wall_floor
 
 
 class SolverReadout:
@@ -64,6 +65,10 @@ class SolverReadout:
         c = self.rho * self.grid.cell_volume
         P = self.out12[0:3] * c
         Q = self.out12[3:12].reshape(3, 3) * c
+        if self.air is not None:  # and the gas's: the contents' momentum
+            with self._threaded():
+                Pg, Qg = self.air.gas_momentum(self)
+            P, Q = P + Pg, Q + Qg
         if self.mirror:
             _balance.unfold_mirror(P, Q, np.zeros((3, 3)))
         return P, Q
@@ -74,10 +79,14 @@ class SolverReadout:
         the cell centres. ``fresh=False``: reuse the moments of the last :meth:`centroid`."""
         if fresh:
             self.liquid_moments()
+        return self._moments(self.out10)
+
+    def _moments(self, out10: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+        """(volume, m1, S) of the whole tank from the sums of :func:`.balance.liquid_moments`."""
         vc = self.grid.cell_volume
-        vol = float(self.out10[0]) * vc
-        m1 = self.out10[1:4] * vc
-        s = self.out10[4:10] * vc
+        vol = float(out10[0]) * vc
+        m1 = out10[1:4] * vc
+        s = out10[4:10] * vc
         S = np.array([[s[0], s[3], s[4]], [s[3], s[1], s[5]], [s[4], s[5], s[2]]])
         S += np.diag(vol * self.h**2 / 12.0)  # each cell's own second moment (full-cube value)
         if self.mirror:
@@ -92,7 +101,8 @@ class SolverReadout:
         dt: float,
         end: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Force and moment about O on the tank from the momentum balance of the liquid over
+        """Force and moment about O on the tank from the momentum balance of the liquid (with
+        ``gas = "air"``, of the liquid and the gas) over
         the last exchange step (``start`` = :meth:`motion_moments` at its start, dt its
         length; None: no rate term, the state at rest; ``end``: the moments now, if known, and
         then the mass moments of the :meth:`loads` just called); :mod:`.balance`."""
@@ -104,6 +114,12 @@ class SolverReadout:
             k = self.kin_sum / self.kin_time
             g, om, al = k[0:3], k[3:6], k[6:9]
         F, M = _balance.body_load(self.rho, vol, m1, S, P, Q, g, om, al)
+        if self.air is not None:  # the gas's body force (the open volume's moments less the liquid's; P, Q hold
+            # its momentum)
+            v_open, m1_open, S_open = self.air.open_moments
+            Fg, Mg = _balance.body_load(self.set.gas_density, v_open - vol, m1_open - m1, S_open - S, 0.0 * P,
+                                        0.0 * Q, g, om, al)
+            F, M = F + Fg, M + Mg
         if start is not None and dt > 0:
             P0, Q0 = start
             F = F - (P - P0) / dt
@@ -131,8 +147,14 @@ class SolverReadout:
         return Loads(self.out9[0:3].copy(), self.out9[3:6].copy(), c, extra)
 
     def _wall(self, state: TankState) -> None:
-        """Wall loads into out9 (pressure + shear force, moment, shear)."""
+        """Wall loads into out9 (pressure + shear force, moment, shear). Two-phase: the wall
+        pressure is max(p(r), floor), the floor the gas's pressure (:func:`.two_phase.wall_floor`)."""
         g, om, al = self.kinematics(state)
+        if self.two_phase:  # the pressure's floor: the gas's, in place of the void's 0
+            gm = float(np.linalg.norm(g)) + float(np.linalg.norm(al) + np.dot(om, om)) * float(np.abs(self.lo).max())
+            hn = float(np.abs(g) @ self.h) / max(float(np.linalg.norm(g)), 1e-300)
+            wall_floor(self.walls[0], self.walls[1], self.liquid, self.f, self.p, *self.fr, self.rho * gm, hn,
+                       float(self.h.max()), self.floor)
         _loads.wall_loads(
             *self.walls,
             self.f,
@@ -153,6 +175,7 @@ class SolverReadout:
             self.mirror,
             self.ay_mir,
             self.pg,
+            self.floor,
         )
         if self.mirror:
             _loads.mirror_loads(self.out9)
@@ -166,7 +189,8 @@ class SolverReadout:
 
     def fields(self) -> dict[str, np.ndarray]:
         """Cell-centred fields for output (VTK etc.): ``fraction`` (liquid fraction of the
-        open volume), ``open`` (FAVOR volume fraction), ``pressure`` (Pa, 0 in gas),
+        open volume), ``open`` (FAVOR volume fraction), ``pressure`` (Pa, gauge; in the gas 0 for
+        the void, the bubble's for ``adiabatic``, the solved one for ``air``),
         ``velocity`` (3, nx, ny, nz) m/s tank frame (face averages), and the grid
         ``origin`` (lo) and ``spacing`` (h), m. A mirror grid's fields are unfolded onto the
         whole tank."""
@@ -175,7 +199,7 @@ class SolverReadout:
         out = {
             "fraction": self.f.copy(),
             "open": self.vol.copy(),
-            "pressure": np.where(self.liquid > 0, self.p, self.pg),
+            "pressure": self.p.copy() if self.two_phase else np.where(self.liquid > 0, self.p, self.pg),
             "velocity": vel * (self.f > 0),
             "origin": self.lo.copy(),
             "spacing": self.h.copy(),

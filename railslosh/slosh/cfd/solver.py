@@ -30,7 +30,6 @@ import math
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
 
 import numba
 import numpy as np
@@ -39,6 +38,7 @@ from ...errors import NumericalError
 from ..base import TankMotion, TankState
 from . import balance as _balance
 from . import repair, vof
+from .air import AirPhase
 from .bubbles import Bubbles
 from .extrapolation import extrapolate
 from .grid import Grid
@@ -46,41 +46,8 @@ from .loads import patch_geometry, wall_cells
 from .momentum import fluid_faces, max_speed, predict, velocity_limits
 from .projection import GhostFluidPoisson, correct, dirichlet_rhs, divergence_rhs
 from .readout import SolverReadout
-
-
-@dataclass
-class SolverSettings:
-    """Numerical settings (defaults are what the tests and validation use)."""
-
-    cfl: float = 0.4
-    advect: bool = True
-    layers: int = 3
-    # the pressure tolerance: max |div u| dt per cell after the projection (fraction of a cell; its
-    # volume is put back) <= min(div_tol, max(div_floor, div_rel * C)), C the sub-step's Courant number:
-    # a velocity error of about div_rel of the flow's, never looser than div_tol, and div_floor at rest
-    div_tol: float = 1e-6
-    div_rel: float = 2e-5
-    div_floor: float = 1e-9
-    rest_tol: float = 1e-11  # div_tol of the hydrostatic pressure at the start (equilibrate)
-    maxit: int = 200
-    max_substeps: int = 5000  # per exchange step: more means a CFL runaway
-    gravity_number: float = 0.5
-    viscous_number: float = 0.4
-    theta_min: float = 1e-6
-    hysteresis: float = 0.1  # liquid cells turn gas below f = 0.5 - hysteresis
-    redistribute: bool = True  # move f > 1 / f < 0 to neighbours before clipping
-    restore_volume: bool = True  # put the clipped volume and the pressure tolerance's back on the interface cells
-    mean_loads: bool = True  # also average the wall loads over the sub-steps (extra)
-    threads: int = 0  # numba threads; 0: one below parallel_cells cells, else all
-    reported_loads: str = "blend"  # "blend" (see model.py), "balance" or "wall"
-    balance_time: float = 0.5  # s: time constant of the blend's correction of the wall integral
-    gas: str = "void"  # "void": gas at 0 gauge; "adiabatic": bubbles at p0 (V0/V)^gamma (bubbles.py)
-    gas_pressure: float = 101325.0  # p0, Pa (absolute): the gas pressure at the start
-    gas_gamma: float = 1.4  # p V^gamma = const (1: isothermal)
-    gas_min_cells: float = 4.0  # bubbles below this many cell volumes keep their pressure
-    gas_theta_min: float = 0.05  # smallest interface distance with two bubble pressures (a film between is kicked)
-    parallel_cells: int = 30000
-    courant: str = "local"  # "local": max over cells of the cell's sum over d of |u_d| / h_d; "sum": sum of the maxima
+from .settings import SolverSettings
+from .two_phase import TwoPhasePoisson
 
 
 class CFDSolver(SolverReadout):
@@ -107,6 +74,7 @@ class CFDSolver(SolverReadout):
         self.walls = (start, jk, patch_geometry(start, jk, self.vol, *self.fr, self.lo, self.h, self.mirror,
                                                 self.ay_mir))
         self.area = np.array([self.h[1] * self.h[2], self.h[0] * self.h[2], self.h[0] * self.h[1]])
+        self.floor = np.zeros(len(jk))  # per wall cell: the floor of the wall pressure (0: none; two-phase: the gas's)
         shapes = [(n[0] + 1, n[1], n[2]), (n[0], n[1] + 1, n[2]), (n[0], n[1], n[2] + 1)]
         # state
         self.vel = tuple(np.zeros(s) for s in shapes)
@@ -139,16 +107,7 @@ class CFDSolver(SolverReadout):
         self.wall_step = -1  # the sub-step count when out9 was last computed in step() (-1: not since a restore)
         self.out10 = np.zeros(10)
         self.out3 = np.zeros(3)
-        self.pg = np.zeros(n)  # gauge pressure of the gas cells' bubbles (0: void)
-        self.bubbles: Bubbles | None = None
-        if self.set.gas == "adiabatic":
-            v_min = self.set.gas_min_cells * grid.cell_volume * self.halves
-            self.bubbles = Bubbles(n, self.set.gas_pressure, self.set.gas_gamma, v_min)
-            self.pg = self.bubbles.pg
-        elif self.set.gas != "void":
-            raise ValueError(f"gas must be 'void' or 'adiabatic', not {self.set.gas!r}")
-        self.poisson = GhostFluidPoisson(n, self.h, theta_min=self.set.theta_min)
-        self.poisson.origin = self.lo
+        self._set_up_gas(n)
         # counters
         self.load_sum = np.zeros(6)
         self.load_time = 0.0
@@ -164,6 +123,27 @@ class CFDSolver(SolverReadout):
         self.liquid_cells = 0
         self.volume0 = 0.0
         self._order = 0
+
+    def _set_up_gas(self, n: tuple[int, int, int]) -> None:
+        """The gas model's parts (``SolverSettings.gas``) and the pressure problem that goes with it."""
+        grid = self.grid
+        self.pg = np.zeros(n)  # gauge pressure of the gas cells' bubbles (0: void)
+        self.bubbles: Bubbles | None = None
+        if self.set.gas == "adiabatic":
+            v_min = self.set.gas_min_cells * grid.cell_volume * self.halves
+            self.bubbles = Bubbles(n, self.set.gas_pressure, self.set.gas_gamma, v_min)
+            self.pg = self.bubbles.pg
+        elif self.set.gas not in ("void", "air"):
+            raise ValueError(f"gas must be 'void', 'adiabatic' or 'air', not {self.set.gas!r}")
+        self.two_phase = self.set.gas == "air"
+        self.opened = (self.vol > 0).astype(np.uint8)  # the open cells (the two-phase unknowns)
+        self.air: AirPhase | None = None
+        if self.two_phase:
+            self.air = AirPhase(self)
+            self.poisson: GhostFluidPoisson | TwoPhasePoisson = self.air.poisson
+        else:
+            self.poisson = GhostFluidPoisson(n, self.h, theta_min=self.set.theta_min)
+        self.poisson.origin = self.lo
 
     # ------------------------------------------------------------------ set-up
 
@@ -273,25 +253,40 @@ class CFDSolver(SolverReadout):
             several = self.bubbles.accounts > 1  # two or more pressures: differences across films
             self.poisson.theta_min = max(s.theta_min, s.gas_theta_min) if several else s.theta_min
         self.reconstruct()  # after an exchange step's centroid: the same f, nothing to do
+        faces_of = self.opened if self.two_phase else self.liquid  # two-phase: every open face is a fluid face
         for d in range(3):
-            fluid_faces(d, self.liquid, self.fr[d], self.mask[d])
+            fluid_faces(d, faces_of, self.fr[d], self.mask[d])
         g, om, al = self.kinematics(st)
         t1 = clock()
-        for d in range(3):
-            predict(d, u, v, w, self.mask[d], self.star[d], self.lo, self.h, dt, self.nu, g, om, al, s.advect,
-                    self.mirror)
+        if self.air is not None:
+            self.air.predict(self, dt, g, om, al)
+        else:
+            for d in range(3):
+                predict(d, u, v, w, self.mask[d], self.star[d], self.lo, self.h, dt, self.nu, g, om, al, s.advect,
+                        self.mirror)
         t2 = clock()
-        self.poisson.assemble(self.liquid, self.f, self.nrm, self.alpha, self.fr)
-        divergence_rhs(self.liquid, *self.star, *self.fr, self.area, self.rho / dt, self.b)
+        if self.air is not None:
+            self.air.assemble(self)
+        elif isinstance(self.poisson, GhostFluidPoisson):
+            self.poisson.assemble(self.liquid, self.f, self.nrm, self.alpha, self.fr)
+        divergence_rhs(self.opened if self.two_phase else self.liquid, *self.star, *self.fr, self.area,
+                       self.rho / dt, self.b)
         if self.bubbles is not None:
             dirichlet_rhs(self.liquid, self.pg, *self.fr, *self.poisson.thetas, self.poisson.k, self.b)
         frac = div_tol if div_tol is not None else min(s.div_tol, max(s.div_floor, s.div_rel * self.cfl_rate * dt))
         tol = frac * self.rho * self.grid.cell_volume / dt**2
         self.poisson.solve(self.b, self.p, tol, s.maxit, self.t)
-        # D u = -(dt / rho) r after the correction, so the VOF's c_i D u dt adds -(dt^2 / rho) sum r
-        self.div_volume = -dt * dt / self.rho * float(self.poisson.r.sum()) / self.grid.cell_volume
+        # D u = -(dt / rho) r after the correction, so the VOF's c_i D u dt adds -(dt^2 / rho) sum r (over the
+        # liquid cells: the two-phase residual is in every open cell)
+        r_sum = self.air.residual_sum(self) if self.air is not None else self.poisson.r.sum()
+        self.div_volume = -dt * dt / self.rho * float(r_sum) / self.grid.cell_volume
         self.pressure_iterations += self.poisson.iterations
         if not update_velocity:
+            return
+        if self.air is not None:
+            self.air.correct(self, dt)
+            t3 = clock()
+            self._stage_times(t0, t1, t2, t3, t3)  # every open face solved: nothing to extend
             return
         for d in range(3):
             correct(
@@ -309,6 +304,9 @@ class CFDSolver(SolverReadout):
         for d in range(3):
             extrapolate(d, self.vel[d], self.mask[d], self.fr[d], self.k0[d], self.k1[d], s.layers)
         t4 = clock()
+        self._stage_times(t0, t1, t2, t3, t4)
+
+    def _stage_times(self, t0: float, t1: float, t2: float, t3: float, t4: float) -> None:
         st_ = self.stage_time
         st_["setup"] += t1 - t0
         st_["momentum"] += t2 - t1

@@ -122,9 +122,11 @@ def face_load(
 def gas_wall(
     i: int, j: int, k: int, xc: float, yc: float, zc: float, pw: float, vc: float, ax: np.ndarray,
     ay: np.ndarray, az: np.ndarray, h: np.ndarray, ymir: bool, ay_mir: np.ndarray, part: np.ndarray,
+    px: float, py: float, pz: float,
 ) -> None:
-    """Add the force pw W and its moment (at the cell centre) of a uniform pressure pw on the
-    walls of cell (i, j, k): W = sum_d (a- - a+) A_d e_d, the closed part of its faces."""
+    """Add the force pw W of a uniform pressure pw on the walls of cell (i, j, k), W = sum_d
+    (a- - a+) A_d e_d, and its moment: a full cell's closed faces each at its centre, a cut
+    cell's patch at (px, py, pz)."""
     aym = ay_mir[i, k] if (ymir and j == 0) else ay[i, j, k]
     W0, W1, W2 = patch_area(i, j, k, ax, ay, az, h, ymir, ay_mir)
     if vc >= FULL:  # full cell: its closed faces, each at its own centre
@@ -149,7 +151,7 @@ def gas_wall(
                 F2 = pw * ar * sgn if d == 2 else 0.0
                 add_load(part, i, cx, cy, cz, F0, F1, F2)
         return
-    add_load(part, i, xc, yc, zc, pw * W0, pw * W1, pw * W2)
+    add_load(part, i, px, py, pz, pw * W0, pw * W1, pw * W2)
 
 
 @njit(cache=True, inline="always")

@@ -1,0 +1,95 @@
+"""The two-phase air's share of a sub-step (``gas = "air"``; the kernels and the pressure
+problem are in :mod:`.two_phase`, docs/cfd.md "Two-phase air").
+
+:class:`AirPhase` holds what the air adds to the solver's state and scratch, and does the
+three things a sub-step does differently with it:
+
+- the predictor, each phase with its own stencil velocities (the ghost-fluid extension of
+  Kang, Fedkiw & Liu, J. Sci. Comput. 15, 2000): the faces next to a liquid cell are advanced
+  with the liquid's velocity extended over the gas (as for the void), the other open faces
+  with the gas's extended over the liquid. One velocity advected across the interface
+  carries the air's counterflow above a wave into the liquid's surface faces at the liquid's
+  density (at 30 % fill the peak wall force 1.9-2.3 % below the void's, measured);
+- the assembly of the variable-density pressure problem on every open cell, and the volume
+  its residual adds to the liquid (the pinned cell's share included);
+- the velocity correction u = u* - (dt / rho_l) beta G p on every open face (no extension:
+  every open face is solved).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from . import balance as _balance
+from .extrapolation import extrapolate
+from .momentum import fluid_faces, predict
+from .two_phase import TwoPhasePoisson, correct_two_phase, masked_sum, pin_cell
+
+if TYPE_CHECKING:
+    from .solver import CFDSolver
+
+
+class AirPhase:
+    """The air's arrays for a solver (its grid, densities and velocity shapes)."""
+
+    def __init__(self, s: CFDSolver) -> None:
+        if not 0.0 < s.set.gas_density < s.rho:
+            raise ValueError(f"gas_density must be in (0, {s.rho:g}) kg/m^3 (below the liquid's), not "
+                             f"{s.set.gas_density!r}")
+        self.rho_g = float(s.set.gas_density)
+        self.poisson = TwoPhasePoisson(s.grid.n, s.h, self.rho_g / s.rho, pin_cell(s.vol), theta_min=s.set.theta_min)
+        self.fg = np.zeros(s.grid.n)  # the gas fraction (the gas's momentum)
+        self.vel_l = tuple(np.zeros(q.shape) for q in s.vel)  # each phase's stencil velocities
+        self.vel_g = tuple(np.zeros(q.shape) for q in s.vel)
+        self.star_g = tuple(np.zeros(q.shape) for q in s.vel)
+        self.mask_l = tuple(np.zeros(q.shape, np.uint8) for q in s.vel)  # each phase's faces
+        self.mask_g = tuple(np.zeros(q.shape, np.uint8) for q in s.vel)
+        # the open volume's moments (the gas's are these less the liquid's)
+        _balance.liquid_moments(s.opened.astype(float), s.vol, s.nrm, s.lo, s.h, s.part10, s.out10)
+        self.open_moments = s._moments(s.out10)
+
+    def phase_velocities(self, s: CFDSolver) -> None:
+        """After the sub-step's fluid faces (s.mask: every open face): each phase's velocity
+        (vel_l, vel_g), the velocity on its own faces (mask_l: the open faces next to a liquid
+        cell of the mask; mask_g: the other open faces) extended over the other phase's
+        (:func:`.extrapolation.extrapolate`)."""
+        for d in range(3):
+            fluid_faces(d, s.liquid, s.fr[d], self.mask_l[d])
+            np.subtract(s.mask[d], self.mask_l[d], out=self.mask_g[d])
+        for vel, mask in ((self.vel_l, self.mask_l), (self.vel_g, self.mask_g)):
+            for d in range(3):
+                np.copyto(vel[d], s.vel[d])
+                extrapolate(d, vel[d], mask[d], s.fr[d], s.k0[d], s.k1[d], s.set.layers)
+
+    def predict(self, s: CFDSolver, dt: float, g: np.ndarray, om: np.ndarray, al: np.ndarray) -> None:
+        """s.star = u* on every open face, each phase from its own stencil velocities."""
+        self.phase_velocities(s)
+        for vel, mask, out in ((self.vel_l, self.mask_l, s.star), (self.vel_g, self.mask_g, self.star_g)):
+            for d in range(3):
+                predict(d, *vel, mask[d], out[d], s.lo, s.h, dt, s.nu, g, om, al, s.set.advect, s.mirror)
+        for d in range(3):
+            np.copyto(s.star[d], self.star_g[d], where=self.mask_g[d].view(bool))
+
+    def assemble(self, s: CFDSolver) -> None:
+        """The pressure problem on the open cells with the phases of the liquid mask."""
+        self.poisson.assemble(s.liquid, s.opened, s.f, s.nrm, s.alpha, s.fr)
+
+    def residual_sum(self, s: CFDSolver) -> float:
+        """The sum of the residual over the liquid cells, the pinned cell's share included:
+        -(dt / rho_l) times it is the divergence the VOF turns into liquid volume."""
+        return float(masked_sum(self.poisson.r, s.liquid, s.part)) + self.poisson.pin_divergence(s.liquid, s.p)
+
+    def correct(self, s: CFDSolver, dt: float) -> None:
+        """u = u* - (dt / rho_l) beta G p on every open face."""
+        for d in range(3):
+            correct_two_phase(d, s.vel[d], s.star[d], s.mask[d], s.p, self.poisson.betas[d], dt / (s.rho * s.h[d]))
+
+    def gas_momentum(self, s: CFDSolver) -> tuple[np.ndarray, np.ndarray]:
+        """(P, Q) of the gas (1 - f of the open volume at rho_g; :func:`.balance.momentum_moments`),
+        half tank on a mirror grid."""
+        np.subtract(s.opened, s.f, out=self.fg)
+        _balance.momentum_moments(*s.vel, self.fg, s.vol, s.lo, s.h, s.part12, s.out12)
+        c = self.rho_g * s.grid.cell_volume
+        return s.out12[0:3] * c, s.out12[3:12].reshape(3, 3) * c
