@@ -119,6 +119,8 @@ def _max_abs(arrays: dict, name: str) -> float | None:
 #: the mechanical analogue's max_surface_rise_ratio above which the summary warns: linear theory's
 #: free surface would then reach the roof or uncover the bottom (it is nonlinear well before that)
 RISE_LIMIT = 1.0
+#: above this fill the CFD's void gas gives roof-impact spikes (docs/cfd.md, "Two-phase air")
+NEAR_FULL = 0.9
 
 
 def summarize(case: dict, arrays: dict, info: dict, events: dict, diagnostics: dict, status: dict) -> dict:
@@ -173,6 +175,11 @@ def summarize(case: dict, arrays: dict, info: dict, events: dict, diagnostics: d
         warnings.append(f"the mechanical analogue left its linear range: its linear free surface would rise {rise:.2g} "
                         "times the ullage (or the liquid depth) at the wall, through the roof or the bottom; its slosh "
                         "loads are not to be trusted there: use slosh.model = 'cfd', or baffles")
+    if case["slosh_model"] == "cfd" and float(case["fill"]) > NEAR_FULL and diagnostics.get("two_phase_air") is False:
+        warnings.append(f"fill {float(case['fill']):.0%} with the CFD's gas a void (slosh.gas = 'void'): above about "
+                        f"{NEAR_FULL:.0%} the liquid meets the roof with no air to push out of the way, which puts "
+                        "spikes of several times m_f a into single exchange steps; use slosh.gas = 'air' (docs/cfd.md, "
+                        "'Two-phase air')")
     if warnings:
         out["warnings"] = warnings
     out.update(_brake(arrays, info))

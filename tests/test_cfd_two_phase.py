@@ -32,7 +32,7 @@ def _box(n: tuple[int, int, int], fill: float, rho_g: float = RHO_AIR, size=(2.0
     return CFDModel(box_grid(*size, n=n), fill, RHO_L, 1e-3, G, settings=SolverSettings(gas="air", gas_density=rho_g))
 
 
-@pytest.mark.parametrize(("fill", "nz"), [(0.5, 8), (0.45, 8), (0.3, 10), (0.95, 20), (0.93, 20)])
+@pytest.mark.parametrize(("fill", "nz"), [(0.5, 8), (0.45, 8), (0.3, 10), (0.95, 60), (0.93, 60)])
 def test_rest_is_hydrostatic_in_both_phases(fill: float, nz: int) -> None:
     m = _box((6, 3, nz), fill)
     st = TankState.at_rest(G)
@@ -45,11 +45,16 @@ def test_rest_is_hydrostatic_in_both_phases(fill: float, nz: int) -> None:
     weight = (m.mass + m_gas) * G
     assert s.speeds().max() < 1e-7
     assert abs(loads.force[2] / weight - 1) < 1e-9
+    # the bare wall integral, which the rest offset does not touch: the liquid's weight and the
+    # air's less the half-cell step from the top gas cells' centres to the roof (docs/cfd.md)
+    wall_z = loads.extra["wall_force_z"]
+    assert m.mass * G + 0.5 * m_gas * G < wall_z <= (m.mass + m_gas) * G * (1 + 1e-9)
     assert np.abs(loads.force[:2]).max() < 1e-7 * weight  # the pressure tolerance's velocity (< 1e-7 m/s)
     assert np.abs(loads.moment).max() < 1e-7 * weight
     # z points down: the gas on top (small k); kl the first liquid cell of the pressure solve
     col_p, col_f = s.p[2, 1, :], s.f[2, 1, :]
     kl = int(np.argmax(s.liquid[2, 1, :] > 0))
+    assert kl >= 3  # at least two gas steps to check
     np.testing.assert_allclose(np.diff(col_p[:kl]), RHO_AIR * G * h, rtol=1e-4)  # the solver tolerance: ~1e-6 Pa
     np.testing.assert_allclose(np.diff(col_p[kl:]), RHO_L * G * h, rtol=1e-7)
     # across the interface: theta, the surface's height above the centre of kl in cells
@@ -85,9 +90,10 @@ def test_rest_on_a_cut_cell_cylinder() -> None:
 
 
 def test_volume_is_conserved_when_the_liquid_reaches_the_reference_cell() -> None:
-    """95 % in the cylinder, 3,000 target cells, braking: the liquid reaches the roof, where the
-    pinned cell is; the divergence the pin absorbs goes into the volume account too (before:
-    a drift of 2.4e-8 over 2 s, the void's level being 1e-11)."""
+    """95 % in the cylinder, 3,000 target cells, braking: the liquid reaches the pinned cell
+    (the highest open cell, in the gas at rest) at the roof; the divergence the pin absorbs
+    goes into the volume account too (before: a drift of 2.4e-8 over 2 s, the void's level
+    being 1e-11)."""
     sc = _paper_braking("air", fill=0.95, end=2.0, cells=3000)
     from railslosh.build import build
 
@@ -99,6 +105,7 @@ def test_volume_is_conserved_when_the_liquid_reaches_the_reference_cell() -> Non
 
     m.initialize(state(0.0))
     s = m.solver
+    assert s.f[s.poisson.pin] < 0.5  # in the gas at rest (a gas cell of the liquid mask)
     pin_wet = 0
     for i in range(200):
         m.advance(TankMotion(i * dt, dt, state(i * dt), state((i + 1) * dt)))

@@ -125,3 +125,19 @@ def test_unresolved_stop_is_reported_not_a_maximum():
                   {"stop_time": 0.59, "stop_distance": 0.59}, {}, {"complete": True, "wall_time_s": 1.0})
     assert s["max_deceleration_m_s2"] is None
     assert "run.exchange_step" in s["warnings"][0] and "0.59" in s["warnings"][0]
+
+
+@pytest.mark.parametrize(("fill", "air", "warned"), [(0.95, False, True), (0.95, True, False), (0.8, False, False)])
+def test_near_full_void_is_warned(fill: float, air: bool, warned: bool) -> None:
+    """Above 90 % the CFD's void gives roof-impact spikes (docs/cfd.md, "Two-phase air"): the
+    summary says so and names slosh.gas = 'air'; not with the air, nor at 80 %."""
+    from railslosh.summary import summarize
+
+    arrays = {"time": np.linspace(0.0, 1.0, 101), "a": np.full(101, -0.5)}
+    info = {"initial_speed_m_s": 5.0, "initial_wheel_loads_N": None, "dof_count": 22, "liquid_mass_kg": 1.0,
+            "total_mass_kg": 2.0, "wagon_steps": 3}
+    s = summarize({"slosh_model": "cfd", "mode": "prescribed", "fill": fill}, arrays, info,
+                  {"stop_time": None, "stop_distance": None}, {"two_phase_air": air},
+                  {"complete": True, "wall_time_s": 1.0})
+    said = [w for w in s.get("warnings", []) if "slosh.gas = 'air'" in w]
+    assert bool(said) == warned

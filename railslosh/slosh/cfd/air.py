@@ -39,7 +39,8 @@ class AirPhase:
             raise ValueError(f"gas_density must be in (0, {s.rho:g}) kg/m^3 (below the liquid's), not "
                              f"{s.set.gas_density!r}")
         self.rho_g = float(s.set.gas_density)
-        self.poisson = TwoPhasePoisson(s.grid.n, s.h, self.rho_g / s.rho, pin_cell(s.vol), theta_min=s.set.theta_min)
+        self.poisson = TwoPhasePoisson(s.grid.n, s.h, self.rho_g / s.rho, pin_cell(s.vol, s.mirror),
+                                       theta_min=s.set.theta_min)
         self.fg = np.zeros(s.grid.n)  # the gas fraction (the gas's momentum)
         self.vel_l = tuple(np.zeros(q.shape) for q in s.vel)  # each phase's stencil velocities
         self.vel_g = tuple(np.zeros(q.shape) for q in s.vel)

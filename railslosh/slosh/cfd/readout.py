@@ -53,13 +53,14 @@ class SolverReadout:
     # ------------------------------------------------------------------ outputs
 
     def momentum(self) -> np.ndarray:
-        """Liquid momentum in the tank frame, int rho u dV, kg m/s."""
+        """Liquid momentum in the tank frame, int rho u dV, kg m/s (with ``gas = "air"`` the
+        contents', liquid and gas)."""
         return self.motion_moments()[0]
 
     def motion_moments(self) -> tuple[np.ndarray, np.ndarray]:
         """(P, Q) of the liquid, whole tank: P = int rho u dV (kg m/s) and Q_de = int rho u_d
         r_e dV (kg m^2/s), the face velocities times the liquid of the half cells beside each
-        face (:mod:`.balance`)."""
+        face (:mod:`.balance`); with ``gas = "air"`` plus the gas's (its 1 - f at rho_g)."""
         with self._threaded():
             _balance.momentum_moments(*self.vel, self.f, self.vol, self.lo, self.h, self.part12, self.out12)
         c = self.rho * self.grid.cell_volume
@@ -151,10 +152,11 @@ class SolverReadout:
         pressure is max(p(r), floor), the floor the gas's pressure (:func:`.two_phase.wall_floor`)."""
         g, om, al = self.kinematics(state)
         if self.two_phase:  # the pressure's floor: the gas's, in place of the void's 0
-            gm = float(np.linalg.norm(g)) + float(np.linalg.norm(al) + np.dot(om, om)) * float(np.abs(self.lo).max())
+            r_max = float(np.linalg.norm(np.maximum(np.abs(self.lo), np.abs(self.lo + self.grid.n * self.h))))
+            gm = float(np.linalg.norm(g)) + (float(np.linalg.norm(al)) + float(np.dot(om, om))) * r_max
             hn = float(np.abs(g) @ self.h) / max(float(np.linalg.norm(g)), 1e-300)
-            wall_floor(self.walls[0], self.walls[1], self.liquid, self.f, self.p, *self.fr, self.rho * gm, hn,
-                       float(self.h.max()), self.floor)
+            wall_floor(self.walls[0], self.walls[1], self.liquid, self.f, self.p, *self.fr, g, self.h,
+                       self.rho * gm, hn, self.floor)
         _loads.wall_loads(
             *self.walls,
             self.f,
@@ -191,7 +193,8 @@ class SolverReadout:
         """Cell-centred fields for output (VTK etc.): ``fraction`` (liquid fraction of the
         open volume), ``open`` (FAVOR volume fraction), ``pressure`` (Pa, gauge; in the gas 0 for
         the void, the bubble's for ``adiabatic``, the solved one for ``air``),
-        ``velocity`` (3, nx, ny, nz) m/s tank frame (face averages), and the grid
+        ``velocity`` (3, nx, ny, nz) m/s tank frame (face averages; 0 in the void's gas cells,
+        the solved gas velocity with ``gas = "air"``), and the grid
         ``origin`` (lo) and ``spacing`` (h), m. A mirror grid's fields are unfolded onto the
         whole tank."""
         u, v, w = self.vel
@@ -200,7 +203,7 @@ class SolverReadout:
             "fraction": self.f.copy(),
             "open": self.vol.copy(),
             "pressure": self.p.copy() if self.two_phase else np.where(self.liquid > 0, self.p, self.pg),
-            "velocity": vel * (self.f > 0),
+            "velocity": vel if self.two_phase else vel * (self.f > 0),
             "origin": self.lo.copy(),
             "spacing": self.h.copy(),
         }
@@ -230,6 +233,7 @@ class SolverReadout:
             "tolerance_volume_rel": self.tolerance_volume / self.volume0 if self.volume0 > 0 else 0.0,
             "gas_bubbles": int(len(self.bubbles.V) - 1) if self.bubbles is not None else 0,
             "gas_gauge_max": float(np.abs(self.pg).max()) if self.bubbles is not None else 0.0,
+            "two_phase_air": bool(self.two_phase),
         }
 
     # ------------------------------------------------------------------ checkpoints

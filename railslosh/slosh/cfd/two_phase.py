@@ -116,6 +116,24 @@ def masked_sum(x: np.ndarray, cc: np.ndarray, part: np.ndarray) -> float:
     return part[:nx].sum()
 
 
+@njit(cache=True, inline="always")
+def _upper_gas(cc: np.ndarray, p: np.ndarray, afrac: np.ndarray, i: int, j: int, k: int, d: int, s: int,
+               g: np.ndarray, h: np.ndarray, best: float, v: float) -> tuple[float, float]:
+    """(best, v) updated with the neighbour of (i, j, k) at s e_d if it is a gas cell through an
+    open face lying higher along g (g_d s h_d < best: the most upward one wins)."""
+    a, b, c = i + (s if d == 0 else 0), j + (s if d == 1 else 0), k + (s if d == 2 else 0)
+    n = cc.shape
+    if a < 0 or b < 0 or c < 0 or a >= n[0] or b >= n[1] or c >= n[2] or cc[a, b, c]:
+        return best, v
+    fi, fj, fk = max(i, a), max(j, b), max(k, c)  # the face between them
+    if afrac[fi, fj, fk] <= 0.0:
+        return best, v
+    up = g[d] * s * h[d]
+    if up < best:
+        return up, p[a, b, c]
+    return best, v
+
+
 @njit(cache=True, parallel=True)
 def wall_floor(
     start: np.ndarray,
@@ -126,60 +144,62 @@ def wall_floor(
     ax: np.ndarray,
     ay: np.ndarray,
     az: np.ndarray,
+    g: np.ndarray,
+    h: np.ndarray,
     rho_f: float,
     hn: float,
-    hmax: float,
     floor: np.ndarray,
 ) -> None:
     """The floor of each wall cell's pressure (:func:`.loads.wall_loads`: max(p(r), floor) on
-    its walls): a gas cell's own pressure (the gas on its walls, the liquid above it where the
-    extrapolated liquid pressure exceeds it); a liquid cell's lowest gas neighbour through an
-    open face (the pressure at its free surface); a liquid cell without one that holds gas
-    (f < 1: a gas film thinner than half a cell, under a roof) the pressure at its surface,
-    (f - 1/2) hn above its centre, p - rho_f (f - 1/2) hn (``rho_f``: rho_l times the largest
-    body force; ``hn`` = sum_d |g_d| h_d / |g|, the cell's extent along g_eff); a full liquid
-    cell without one its own pressure less 3 rho_f hmax (the largest spacing), so that its
-    linear pressure is integrated unclipped. Never exactly 0 (0
-    means no floor)."""
-    nx, ny, nz = cc.shape
+    its walls), the pressure of the gas where the cell has gas:
+
+    - a gas cell: its own pressure (the gas on its walls; the liquid in it where the liquid
+      neighbour's extrapolated pressure exceeds it);
+    - a partly filled liquid cell (f < 1): the pressure of its gas neighbour through an open
+      face that lies highest along g (at or above it: the ullage over its surface), else
+      (a gas film under the roof thinner than half a cell) the pressure at its surface,
+      (f - 1/2) hn above its centre: p - rho_f (f - 1/2) hn (``rho_f``: rho_l times the
+      largest body force; ``hn`` = sum_d |g_d| h_d / |g|, the cell's extent along g);
+    - a full liquid cell: its own pressure less 3 rho_f max(h), so that its linear pressure
+      is integrated unclipped (its walls are all wetted).
+
+    Never exactly 0 (0 means no floor)."""
+    nx = cc.shape[0]
+    hmax = max(h[0], max(h[1], h[2]))
     for i_ in prange(nx):
         i = np.int64(i_)
         for m in range(start[i], start[i + 1]):
             j = jk[m, 0]
             k = jk[m, 1]
+            fc = f[i, j, k]
             if not cc[i, j, k]:
                 v = p[i, j, k]
+            elif fc >= 1.0 - EPS_F:
+                v = p[i, j, k] - 3.0 * rho_f * hmax
             else:
-                v = np.inf
-                if i > 0 and ax[i, j, k] > 0.0 and not cc[i - 1, j, k]:
-                    v = min(v, p[i - 1, j, k])
-                if i < nx - 1 and ax[i + 1, j, k] > 0.0 and not cc[i + 1, j, k]:
-                    v = min(v, p[i + 1, j, k])
-                if j > 0 and ay[i, j, k] > 0.0 and not cc[i, j - 1, k]:
-                    v = min(v, p[i, j - 1, k])
-                if j < ny - 1 and ay[i, j + 1, k] > 0.0 and not cc[i, j + 1, k]:
-                    v = min(v, p[i, j + 1, k])
-                if k > 0 and az[i, j, k] > 0.0 and not cc[i, j, k - 1]:
-                    v = min(v, p[i, j, k - 1])
-                if k < nz - 1 and az[i, j, k + 1] > 0.0 and not cc[i, j, k + 1]:
-                    v = min(v, p[i, j, k + 1])
+                best, v = 1e-300, np.inf  # only neighbours at or above the cell (g_d s h_d <= 0)
+                for d in range(3):
+                    afr = ax if d == 0 else (ay if d == 1 else az)
+                    for s in (-1, 1):
+                        best, v = _upper_gas(cc, p, afr, i, j, k, d, s, g, h, best, v)
                 if v == np.inf:
-                    fc = f[i, j, k]
-                    v = p[i, j, k] - rho_f * ((fc - 0.5) * hn if fc < 1.0 - EPS_F else 3.0 * hmax)
+                    v = p[i, j, k] - rho_f * (fc - 0.5) * hn
             floor[m] = v if v != 0.0 else 1e-300
 
 
-def pin_cell(vol: np.ndarray) -> tuple[int, int, int]:
-    """The reference cell of the two-phase pressure: among the open cells (the fullest
-    ones), the highest (z points down, docs/conventions.md: the smallest k), then the
-    nearest the middle in x and y."""
+def pin_cell(vol: np.ndarray, mirror: bool = False) -> tuple[int, int, int]:
+    """The reference cell of the two-phase pressure: the highest open cell (z points down,
+    docs/conventions.md: the smallest k with an open cell), the most open of that layer, then
+    the nearest the middle in x and y (on a ``mirror`` grid the middle is the plane j = -1/2).
+    In the gas of a tank at rest unless its gas layer is thinner than about half that cell;
+    a wetted pin is accounted for (:meth:`TwoPhasePoisson.pin_divergence`)."""
     n = vol.shape
-    best = float(vol.max())
-    cand = np.argwhere(vol >= min(best, 1.0) - 1e-9)
-    top = cand[cand[:, 2] == cand[:, 2].min()]
-    mid = np.array([(n[0] - 1) / 2.0, (n[1] - 1) / 2.0])
-    q = int(np.argmin(((top[:, :2] - mid) ** 2).sum(axis=1)))
-    return int(top[q, 0]), int(top[q, 1]), int(top[q, 2])
+    k0 = int(np.argwhere(vol > 0.0)[:, 2].min())
+    layer = vol[:, :, k0]
+    cand = np.argwhere(layer >= layer.max() - 1e-9)
+    mid = np.array([(n[0] - 1) / 2.0, -0.5 if mirror else (n[1] - 1) / 2.0])
+    q = int(np.argmin(((cand - mid) ** 2).sum(axis=1)))
+    return int(cand[q, 0]), int(cand[q, 1]), k0
 
 
 class TwoPhasePoisson(Poisson):
