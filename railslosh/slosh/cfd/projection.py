@@ -123,6 +123,38 @@ def _surface_sum(
     return s
 
 
+@njit(cache=True, inline="always")
+def face_phases(
+    d: int,
+    cc: np.ndarray,
+    f: np.ndarray,
+    nrm: np.ndarray,
+    alpha: np.ndarray,
+    afrac: np.ndarray,
+    a: int,
+    b: int,
+    c: int,
+    nd: int,
+    theta_min: float,
+) -> tuple[int, float]:
+    """What the d-face (a, b, c) joins: (-1, 1) a closed or outer face; (2, 1) two liquid
+    cells; (1, theta) a liquid and a gas cell, theta the interface's distance from the liquid
+    centre (:func:`_theta`); (0, 1) two gas cells."""
+    ia = a if d == 0 else (b if d == 1 else c)
+    if ia == 0 or ia == nd or afrac[a, b, c] <= 0.0:
+        return -1, 1.0
+    i0, j0, k0 = _lower(d, a, b, c)
+    lm = cc[i0, j0, k0]
+    lp = cc[a, b, c]
+    if lm and lp:
+        return 2, 1.0
+    if lm:
+        return 1, _theta(f, nrm, alpha, i0, j0, k0, a, b, c, d, 1.0, theta_min)
+    if lp:
+        return 1, _theta(f, nrm, alpha, a, b, c, i0, j0, k0, d, -1.0, theta_min)
+    return 0, 1.0
+
+
 @njit(cache=True, parallel=True)
 def assemble_faces(
     d: int,
@@ -144,20 +176,9 @@ def assemble_faces(
         a = np.int64(a_)
         for b in range(n1):
             for c in range(n2):
-                coef[a, b, c] = 0.0
-                theta[a, b, c] = 1.0
-                ia = a if d == 0 else (b if d == 1 else c)
-                if ia == 0 or ia == nd or afrac[a, b, c] <= 0.0:
-                    continue
-                i0, j0, k0 = _lower(d, a, b, c)
-                lm = cc[i0, j0, k0]
-                lp = cc[a, b, c]
-                if lm and lp:
-                    coef[a, b, c] = afrac[a, b, c] * kd
-                elif lm:
-                    theta[a, b, c] = _theta(f, nrm, alpha, i0, j0, k0, a, b, c, d, 1.0, theta_min)
-                elif lp:
-                    theta[a, b, c] = _theta(f, nrm, alpha, a, b, c, i0, j0, k0, d, -1.0, theta_min)
+                kind, th = face_phases(d, cc, f, nrm, alpha, afrac, a, b, c, nd, theta_min)
+                coef[a, b, c] = afrac[a, b, c] * kd if kind == 2 else 0.0
+                theta[a, b, c] = th
 
 
 @njit(cache=True, parallel=True)

@@ -32,7 +32,7 @@ import numpy as np
 from numba import njit, prange
 
 from .multigrid import Poisson
-from .projection import _lower, _theta, assemble_cells
+from .projection import _lower, assemble_cells, face_phases
 from .vof import EPS_F
 
 
@@ -58,24 +58,12 @@ def assemble_two_phase_faces(
         a = np.int64(a_)
         for b in range(n1):
             for c in range(n2):
-                coef[a, b, c] = 0.0
-                beta[a, b, c] = 1.0
-                ia = a if d == 0 else (b if d == 1 else c)
-                if ia == 0 or ia == nd or afrac[a, b, c] <= 0.0:
+                kind, th = face_phases(d, cc, f, nrm, alpha, afrac, a, b, c, nd, theta_min)
+                if kind < 0:
+                    coef[a, b, c] = 0.0
+                    beta[a, b, c] = 1.0
                     continue
-                i0, j0, k0 = _lower(d, a, b, c)
-                lm = cc[i0, j0, k0]
-                lp = cc[a, b, c]
-                if lm and lp:
-                    bf = 1.0
-                elif lm:
-                    th = _theta(f, nrm, alpha, i0, j0, k0, a, b, c, d, 1.0, theta_min)
-                    bf = 1.0 / (th + (1.0 - th) * ratio)
-                elif lp:
-                    th = _theta(f, nrm, alpha, a, b, c, i0, j0, k0, d, -1.0, theta_min)
-                    bf = 1.0 / (th + (1.0 - th) * ratio)
-                else:
-                    bf = 1.0 / ratio
+                bf = 1.0 if kind == 2 else (1.0 / (th + (1.0 - th) * ratio) if kind == 1 else 1.0 / ratio)
                 beta[a, b, c] = bf
                 coef[a, b, c] = afrac[a, b, c] * kd * bf
 
