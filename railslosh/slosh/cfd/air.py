@@ -39,6 +39,13 @@ class AirPhase:
             raise ValueError(f"gas_density must be in (0, {s.rho:g}) kg/m^3 (below the liquid's), not "
                              f"{s.set.gas_density!r}")
         self.rho_g = float(s.set.gas_density)
+        self.opened = (s.vol > 0).astype(np.uint8)  # the open cells: the unknowns
+        # every open interior face is a fluid face, for the whole run (s.mask is restored as saved)
+        for d in range(3):
+            fluid_faces(d, self.opened, s.fr[d], s.mask[d])
+        # the largest |r| over the grid, m (a bound of the body force's rotation terms, wall_floor)
+        s_far = np.maximum(np.abs(s.lo), np.abs(s.lo + np.asarray(s.grid.n) * s.h))
+        self.r_max = float(np.linalg.norm(s_far))
         self.poisson = TwoPhasePoisson(s.grid.n, s.h, self.rho_g / s.rho, pin_cell(s.vol, s.mirror),
                                        theta_min=s.set.theta_min)
         self.fg = np.zeros(s.grid.n)  # the gas fraction (the gas's momentum)
@@ -48,7 +55,7 @@ class AirPhase:
         self.mask_l = tuple(np.zeros(q.shape, np.uint8) for q in s.vel)  # each phase's faces
         self.mask_g = tuple(np.zeros(q.shape, np.uint8) for q in s.vel)
         # the open volume's moments (the gas's are these less the liquid's)
-        _balance.liquid_moments(s.opened.astype(float), s.vol, s.nrm, s.lo, s.h, s.part10, s.out10)
+        _balance.liquid_moments(self.opened.astype(float), s.vol, s.nrm, s.lo, s.h, s.part10, s.out10)
         self.open_moments = s._moments(s.out10)
 
     def phase_velocities(self, s: CFDSolver) -> None:
@@ -75,7 +82,7 @@ class AirPhase:
 
     def assemble(self, s: CFDSolver) -> None:
         """The pressure problem on the open cells with the phases of the liquid mask."""
-        self.poisson.assemble(s.liquid, s.opened, s.f, s.nrm, s.alpha, s.fr)
+        self.poisson.assemble(s.liquid, self.opened, s.f, s.nrm, s.alpha, s.fr)
 
     def residual_sum(self, s: CFDSolver) -> float:
         """The sum of the residual over the liquid cells, the pinned cell's share included:
@@ -90,7 +97,7 @@ class AirPhase:
     def gas_momentum(self, s: CFDSolver) -> tuple[np.ndarray, np.ndarray]:
         """(P, Q) of the gas (1 - f of the open volume at rho_g; :func:`.balance.momentum_moments`),
         half tank on a mirror grid."""
-        np.subtract(s.opened, s.f, out=self.fg)
+        np.subtract(self.opened, s.f, out=self.fg)
         _balance.momentum_moments(*s.vel, self.fg, s.vol, s.lo, s.h, s.part12, s.out12)
         c = self.rho_g * s.grid.cell_volume
         return s.out12[0:3] * c, s.out12[3:12].reshape(3, 3) * c

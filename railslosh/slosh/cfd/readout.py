@@ -151,9 +151,8 @@ class SolverReadout:
         """Wall loads into out9 (pressure + shear force, moment, shear). Two-phase: the wall
         pressure is max(p(r), floor), the floor the gas's pressure (:func:`.two_phase.wall_floor`)."""
         g, om, al = self.kinematics(state)
-        if self.two_phase:  # the pressure's floor: the gas's, in place of the void's 0
-            r_max = float(np.linalg.norm(np.maximum(np.abs(self.lo), np.abs(self.lo + self.grid.n * self.h))))
-            gm = float(np.linalg.norm(g)) + (float(np.linalg.norm(al)) + float(np.dot(om, om))) * r_max
+        if self.air is not None:  # the pressure's floor: the gas's, in place of the void's 0
+            gm = float(np.linalg.norm(g)) + (float(np.linalg.norm(al)) + float(np.dot(om, om))) * self.air.r_max
             hn = float(np.abs(g) @ self.h) / max(float(np.linalg.norm(g)), 1e-300)
             wall_floor(self.walls[0], self.walls[1], self.liquid, self.f, self.p, *self.fr, g, self.h,
                        self.rho * gm, hn, self.floor)

@@ -124,6 +124,11 @@ class CFDSolver(SolverReadout):
         self.volume0 = 0.0
         self._order = 0
 
+    @property
+    def two_phase(self) -> bool:
+        """Whether the gas is the two-phase air (``gas = "air"``: :attr:`air` holds its parts)."""
+        return self.air is not None
+
     def _set_up_gas(self, n: tuple[int, int, int]) -> None:
         """The gas model's parts (``SolverSettings.gas``) and the pressure problem that goes with it."""
         grid = self.grid
@@ -135,10 +140,8 @@ class CFDSolver(SolverReadout):
             self.pg = self.bubbles.pg
         elif self.set.gas not in ("void", "air"):
             raise ValueError(f"gas must be 'void', 'adiabatic' or 'air', not {self.set.gas!r}")
-        self.two_phase = self.set.gas == "air"
-        self.opened = (self.vol > 0).astype(np.uint8)  # the open cells (the two-phase unknowns)
         self.air: AirPhase | None = None
-        if self.two_phase:
+        if self.set.gas == "air":
             self.air = AirPhase(self)
             self.poisson: GhostFluidPoisson | TwoPhasePoisson = self.air.poisson
         else:
@@ -253,9 +256,9 @@ class CFDSolver(SolverReadout):
             several = self.bubbles.accounts > 1  # two or more pressures: differences across films
             self.poisson.theta_min = max(s.theta_min, s.gas_theta_min) if several else s.theta_min
         self.reconstruct()  # after an exchange step's centroid: the same f, nothing to do
-        faces_of = self.opened if self.two_phase else self.liquid  # two-phase: every open face is a fluid face
-        for d in range(3):
-            fluid_faces(d, faces_of, self.fr[d], self.mask[d])
+        if self.air is None:  # two-phase: every open face, set once (AirPhase)
+            for d in range(3):
+                fluid_faces(d, self.liquid, self.fr[d], self.mask[d])
         g, om, al = self.kinematics(st)
         t1 = clock()
         if self.air is not None:
@@ -269,7 +272,7 @@ class CFDSolver(SolverReadout):
             self.air.assemble(self)
         elif isinstance(self.poisson, GhostFluidPoisson):
             self.poisson.assemble(self.liquid, self.f, self.nrm, self.alpha, self.fr)
-        divergence_rhs(self.opened if self.two_phase else self.liquid, *self.star, *self.fr, self.area,
+        divergence_rhs(self.air.opened if self.air is not None else self.liquid, *self.star, *self.fr, self.area,
                        self.rho / dt, self.b)
         if self.bubbles is not None:
             dirichlet_rhs(self.liquid, self.pg, *self.fr, *self.poisson.thetas, self.poisson.k, self.b)
