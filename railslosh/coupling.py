@@ -33,16 +33,14 @@ import math
 
 import numpy as np
 
+from . import frame
 from .slosh.base import Loads, SloshModel, TankState
 from .wagon import layout as L
 
 
 def rotation(theta: float, phi: float) -> np.ndarray:
-    """Car-body orientation R = R_y(theta) R_x(phi) (body -> world)."""
-    ct, st, cp, sp = math.cos(theta), math.sin(theta), math.cos(phi), math.sin(phi)
-    Ry = np.array([[ct, 0.0, st], [0.0, 1.0, 0.0], [-st, 0.0, ct]])
-    Rx = np.array([[1.0, 0.0, 0.0], [0.0, cp, -sp], [0.0, sp, cp]])
-    return Ry @ Rx
+    """Car-body orientation R = R_y(theta) R_x(phi) (body -> world; ``frame.rotation``)."""
+    return frame.rotation(float(theta), float(phi))
 
 
 def gravity_vector(gravity: float, grade: float = 0.0) -> np.ndarray:
@@ -54,36 +52,29 @@ def gravity_vector(gravity: float, grade: float = 0.0) -> np.ndarray:
 def tank_state_from_wagon(y: np.ndarray, ydot: np.ndarray, gravity: float, pivot_z: float,
                           bogie_arm: float = 0.0, grade: float = 0.0) -> TankState:
     """Tank-frame kinematics from the wagon state y = [q, q'] and its derivative
-    (``bogie_arm``: pivot above the axles, m; ``grade``: gradient angle, rad); scalar
-    arithmetic for R^T u with R = R_y(theta) R_x(phi) written out (this runs every step)."""
-    n = L.N_DOF
-    th, ph = float(y[L.THC]), float(y[L.PHC])
-    thd, phd = float(y[n + L.THC]), float(y[n + L.PHC])
-    ax, ath, aph, azc = float(ydot[n + L.X]), float(ydot[n + L.THC]), float(ydot[n + L.PHC]), float(ydot[n + L.ZC])
-    thb_dd = float(ydot[n + L.THETA_B[0]] + ydot[n + L.THETA_B[1]])
-    u0 = -gravity * math.sin(grade) - (ax - pivot_z * ath - 0.5 * bogie_arm * thb_dd)
-    u1 = -pivot_z * aph
-    u2 = gravity * math.cos(grade) - azc
-    ct, st, c, s = math.cos(th), math.sin(th), math.cos(ph), math.sin(ph)
-    g_eff = np.array([ct * u0 - st * u2, st * s * u0 + c * u1 + ct * s * u2, st * c * u0 - s * u1 + ct * c * u2])
-    omega = np.array([phd, thd * c, -thd * s])
-    alpha = np.array([aph, ath * c - thd * phd * s, -ath * s - thd * phd * c])
-    return TankState(g_eff, omega, alpha)
+    (``bogie_arm``: pivot above the axles, m; ``grade``: gradient angle, rad):
+    ``frame.tank_kinematics``, the function every wagon of a train uses too."""
+    k = frame.tank_kinematics(np.ascontiguousarray(y, float), np.ascontiguousarray(ydot, float), float(gravity),
+                              float(pivot_z), float(bogie_arm), float(grade))
+    return TankState(k[0:3], k[3:6], k[6:9])
 
 
 def generalized_from_tank_loads(force: np.ndarray, moment: np.ndarray, pivot_z: float,
                                 R: np.ndarray | None = None, bogie_arm: float = 0.0) -> np.ndarray:
     """Generalised wagon forces (N_DOF,) of a load on the tank (tank-frame force, moment about
-    O); R the car-body orientation (None: identity); ``bogie_arm`` the pivot above the axles."""
-    if R is not None:
-        force = R @ force
-    Q = np.zeros(L.N_DOF)
-    Q[L.X] = force[0]
-    Q[L.ZC] = force[2]
-    Q[L.THC] = moment[1] - pivot_z * force[0]
-    Q[L.PHC] = moment[0] + pivot_z * force[1]
-    Q[L.THETA_B] = -0.5 * bogie_arm * force[0]
-    return Q
+    O); R the car-body orientation (None: identity); ``bogie_arm`` the pivot above the axles
+    (``frame.generalized``)."""
+    fw = np.asarray(force, float) if R is None else np.asarray(R, float) @ np.asarray(force, float)
+    return frame.generalized(np.ascontiguousarray(fw), np.ascontiguousarray(moment, float), float(pivot_z),
+                             float(bogie_arm))
+
+
+def generalized_at(force: np.ndarray, moment: np.ndarray, y: np.ndarray, pivot_z: float,
+                   bogie_arm: float = 0.0) -> np.ndarray:
+    """``generalized_from_tank_loads`` at the car-body angles of the wagon state y
+    (``frame.generalized_at``, as the train's batched exchange computes it)."""
+    return frame.generalized_at(np.ascontiguousarray(force, float), np.ascontiguousarray(moment, float),
+                                float(y[L.THC]), float(y[L.PHC]), float(pivot_z), float(bogie_arm))
 
 
 def origin_acceleration_map(pivot_z: float, bogie_arm: float = 0.0) -> np.ndarray:

@@ -1,9 +1,10 @@
 """The coupled model: wagon + slosh model, owning the state and advancing by ``dt``.
 
 It knows nothing of stop times, output or progress (``simulation.py`` owns those), nor of
-scenarios (``build.py`` hands it plain arguments). The wagon side (``WagonSide``: the wagon's
-equations, a persistent ``integrators.Stepper`` with the stop event, the exchanged load) and
-the liquid (a ``SloshModel``) are the two participants of ``coupling.Coupler``. ``sample()``
+scenarios (``build.py`` hands it plain arguments). The wagon side (``WagonSide``: the tank
+wagon participant ``tank_wagon.TankWagon``, the one every wagon of a train is too, with a
+persistent ``integrators.Stepper`` and the stop event) and the liquid (a ``SloshModel``) are the
+two participants of ``coupling.Coupler``. ``sample()``
 returns named outputs (``outputs.py``); ``checkpoint()`` / ``restore()`` give and take the
 whole state as plain data (numbers and arrays), for coupling iterations and restart files.
 """
@@ -16,14 +17,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import coupling as cpl
 from .errors import NumericalError
-from .integrators import Event, Stepper
+from .integrators import Stepper
 from .outputs import loads_outputs, tank_state_outputs
 from .slosh.base import Loads, SloshModel, TankState, rigid_loads
+from .tank_wagon import TankWagon
 from .wagon import layout as L
 from .wagon.brake import cylinder_pressure_at
-from .wagon.model import Cargo, WagonModel, gradient_profile, steepest_gradient
+from .wagon.model import steepest_gradient
 
 N = L.N_DOF
 
@@ -44,16 +45,12 @@ class RunSettings:
 
 
 class WagonSide:
-    """The wagon as a participant of ``coupling.Coupler`` (see its docstring)."""
+    """The wagon as a participant of ``coupling.Coupler`` (see its docstring): a
+    ``tank_wagon.TankWagon`` with its own integrator."""
 
-    def __init__(self, wagon: WagonModel, stepper: Stepper, gravity: float, pivot_z: float,
-                 ext: np.ndarray, bogie_arm: float = 0.0, grade: float = 0.0,
-                 added_mass: np.ndarray | None = None) -> None:
-        self.wagon, self.stepper, self.g, self.pivot_z = wagon, stepper, gravity, pivot_z
-        self.added_mass = added_mass  # in the wagon's mass matrix: handed back in generalized()
+    def __init__(self, part: TankWagon, stepper: Stepper) -> None:
+        self.part, self.wagon, self.stepper = part, part.w, stepper
         self._state_cache: tuple | None = None
-        self.bogie_arm, self.grade = bogie_arm, grade  # pivot above the axles, m; gradient angle, rad
-        self.ext, self.ext_prev = ext.copy(), ext.copy()
 
     @property
     def t(self) -> float:
@@ -62,6 +59,14 @@ class WagonSide:
     @property
     def y(self) -> np.ndarray:
         return self.stepper.y
+
+    @property
+    def ext(self) -> np.ndarray:
+        return self.part.ext
+
+    @property
+    def ext_prev(self) -> np.ndarray:
+        return self.part.ext_prev
 
     def tank_state(self) -> TankState:
         """The tank's kinematics at the wagon's current state (remembered: the start of an
@@ -76,8 +81,7 @@ class WagonSide:
         if c is not None and c[0] == t and c[2] is self.wagon._ramp and c[1] is y:
             return c[3]
         ydot = self.wagon.rhs(t, y)
-        state = cpl.tank_state_from_wagon(y, ydot, self.g, self.pivot_z, self.bogie_arm,
-                                          self.wagon.angle_at(float(y[L.X])))  # the gradient where the wagon is
+        state = self.part.tank_state(y, ydot)
         self._state_cache = (t, y, self.wagon._ramp, (ydot, state))
         return ydot, state
 
@@ -91,20 +95,15 @@ class WagonSide:
         self.stepper.h, self.stepper.t_events, self.stepper.y_events = h, te, ye
 
     def advance(self, t1: float, e0: np.ndarray, e1: np.ndarray) -> TankState:
-        self.wagon.set_ext_ramp(self.stepper.t, t1, e0, e1)
+        self.part.set_ramp(self.stepper.t, t1, e0, e1)
         self.stepper.advance_to(t1)
         return self.tank_state()
 
     def generalized(self, loads: Loads) -> np.ndarray:
-        y = self.stepper.y
-        R = cpl.rotation(y[L.THC], y[L.PHC])
-        Q = cpl.generalized_from_tank_loads(loads.force, loads.moment, self.pivot_z, R, self.bogie_arm)
-        if self.added_mass is not None:  # the loads hold -A q'', which the wagon's M + A already has
-            Q += self.added_mass @ self.kinematics()[0][N:]
-        return Q
+        return self.part.generalized(loads, self.stepper.y, self.kinematics()[0][N:])
 
     def accept(self, ext_used: np.ndarray, ext: np.ndarray, fresh: bool) -> None:
-        self.ext_prev, self.ext = ext_used, ext
+        self.part.ext_prev, self.part.ext = ext_used, ext
         if fresh:
             self.stepper.solver = None
 
@@ -137,48 +136,23 @@ class CoupledModel(CarriesLiquid):
     def __init__(self, wagon_params, contact, brake, slosh: SloshModel, run: RunSettings,
                  tank_length: float, track=None) -> None:
         self.slosh, self.run, self.contact, self.track = slosh, run, contact, track
-        self.exchanging = slosh.exchanges or run.scheme == "naive"
-        fr = slosh.wagon_frozen
-        in_wagon = run.scheme == "remainder" or not self.exchanging
-        g = self.g = run.gravity
-        self.pivot_z, self.bogie_arm = wagon_params.pivot_z, wagon_params.bogie_arm
-        self.grade = 0.0 if track is None else track.angle
-        prof = gradient_profile(track)
-        if prof.shape[1]:  # a profile: the gradient at the start
-            self.grade = math.atan(float(np.interp(0.0, prof[0], prof[1])) / 1000.0)
-        rest = TankState(cpl.gravity_vector(g, self.grade), np.zeros(3), np.zeros(3))  # level with the world
-        S = slosh.instantaneous_moment(rest) if in_wagon and self.exchanging else None
-        added = None if S is None else cpl.instantaneous_added_mass(S, self.pivot_z, self.bogie_arm)
-        # creep coefficient from the static wheel load of the *loaded* wagon in every scheme
-        wagon = WagonModel(wagon_params, contact, brake, g, Cargo(fr.mass, fr.centroid, fr.inertia), track=track,
-                           added_mass=added)
-        if not in_wagon:
-            wagon = WagonModel(wagon_params, contact, brake, g, None, creep_coefficient=wagon.f_creep, track=track)
-        self.wagon = wagon
-        self.loads = slosh.initialize(rest, 0.0)
-        ext = cpl.generalized_from_tank_loads(*self._exchanged(self.loads, rest), self.pivot_z, None, self.bogie_arm)
-        wagon.ext = ext.copy()
-        self.q_eq = wagon.equilibrium()
+        self.part = part = TankWagon(wagon_params, contact, brake, slosh, run, tank_length, track)
+        self.exchanging, self.wagon, self.q_eq, self.grade = part.exchanging, part.w, part.q_eq, part.grade
         v0 = run.initial_speed
-        y = np.zeros(2 * N)
-        y[:N] = self.q_eq
-        y[N + L.X] = v0
-        y[N + L.BETA_W] = v0 / wagon_params.r_w
+        y = part.y0(v0)
         self.x0 = float(y[L.X])
-        stop = Event(lambda t, y: y[N + L.X] - run.stop_speed, direction=-1.0, count=1, component=N + L.X,
-                     level=run.stop_speed)
-        stepper = Stepper(run.integrator, wagon.rhs, wagon.jac_fast, 0.0, y, run.rtol, run.atol,
-                          step_kernel=wagon.ros23_step, events=(stop,), advance_kernel=wagon.ros23_advance)
-        self.side = WagonSide(wagon, stepper, g, self.pivot_z, ext, self.bogie_arm, self.grade, added)
-        w = wagon.total_mass * g
-        self.coupler = cpl.Coupler(run.scheme, run.iterations, run.tolerance, w, 10.0 * w, 10.0 * w * tank_length)
+        self.side = WagonSide(part, part.make_stepper(y, (part.stop_event(),)))
+        self.coupler = part.coupler
         self.stopped_at_start = v0 <= run.stop_speed
-        wagon.ros23_advance(0.0, y, wagon.rhs(0.0, y), 1e-6, 1e-6, run.rtol, run.atol, np.inf, 10, -1, 0.0, 0.0)
-        # (compiles or loads the kernels now)
 
-    def _exchanged(self, loads: Loads, state: TankState) -> tuple[np.ndarray, np.ndarray]:
-        ex = cpl.exchanged_load(self.slosh, loads, state, self.run.scheme)
-        return ex.force, ex.moment
+    @property
+    def loads(self) -> Loads:
+        """The liquid's loads at the last exchange."""
+        return self.part.loads
+
+    @loads.setter
+    def loads(self, value: Loads) -> None:
+        self.part.loads = value
 
     # ------------------------------------------------------------------ the model protocol
     @property
@@ -255,23 +229,9 @@ class CoupledModel(CarriesLiquid):
     def checkpoint(self) -> dict:
         """The whole state as plain data: ``restore`` on a model built from the same
         arguments continues bit for bit as this one would."""
-        s = self.side
-        return {"stepper": s.stepper.state(), "ext": s.ext.copy(), "ext_prev": s.ext_prev.copy(),
-                "wagon_ramp": (self.wagon.ext.copy(), None if self.wagon._ramp is None else
-                               (self.wagon._ramp[0], self.wagon._ramp[1], self.wagon._ramp[2].copy())),
-                "loads": self.loads.to_data(),
-                "slosh": copy.deepcopy(self.slosh.checkpoint()),
-                "wsp": None if self.wagon.wsp is None else self.wagon.wsp.checkpoint()}
+        return {"stepper": self.side.stepper.state(), **self.part.checkpoint()}
 
     def restore(self, c: dict) -> None:
         """Back to a state from ``checkpoint``."""
-        s = self.side
-        s.stepper.restore(c["stepper"])
-        s.ext, s.ext_prev = np.array(c["ext"], float), np.array(c["ext_prev"], float)
-        ext, ramp = c["wagon_ramp"]
-        self.wagon.ext = np.array(ext, float)
-        self.wagon._ramp = None if ramp is None else (ramp[0], ramp[1], np.array(ramp[2], float))
-        self.loads = Loads.from_data(c["loads"])
-        self.slosh.restore(copy.deepcopy(c["slosh"]))
-        if self.wagon.wsp is not None:
-            self.wagon.wsp.restore(c["wsp"])
+        self.side.stepper.restore(c["stepper"])
+        self.part.restore(c)

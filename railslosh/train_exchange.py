@@ -1,11 +1,11 @@
 """The liquid exchange of a train's mechanical-slosh wagons, all wagons in one Numba call.
 
-The same arithmetic, wagon by wagon, as the per-wagon path of ``train_wagon._Wagon.exchange``:
-``coupling.tank_state_from_wagon`` (tank-frame kinematics), ``MechanicalModel.advance`` (the
+The same arithmetic, wagon by wagon, as the per-wagon path of ``tank_wagon.TankWagon.exchange``
+(the single wagon's): ``frame.tank_kinematics`` (tank-frame kinematics), ``MechanicalModel.advance`` (the
 exact damped-oscillator sub-steps with the forcing linear in time, omega frozen at each
 sub-step's midpoint, docs/slosh-models.md), ``MechanicalModel._loads`` (frozen liquid plus
 oscillators plus the static correction), ``SloshModel.remainder`` and
-``coupling.generalized_from_tank_loads``. A tank state is packed as 9 numbers
+``frame.generalized_at``. A tank state is packed as 9 numbers
 (g_eff, omega, alpha; tank frame). Used where every exchanging wagon carries a
 ``MechanicalModel`` with under-damped modes (zeta < 1; the over-damped ``expm`` branch stays
 in the per-wagon path).
@@ -13,52 +13,25 @@ in the per-wagon path).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit
 
+from . import frame
 from .slosh import oscillators as osc
-from .slosh.base import Loads, mat_vec3, rigid_load_arrays
+from .slosh.base import Loads, rigid_load_arrays
 from .slosh.mechanical import MechanicalModel
 from .wagon import layout as L
 
 N = L.N_DOF
-_THB = L.THETA_B
-_X, _ZC, _THC, _PHC = L.X, L.ZC, L.THC, L.PHC
 
 
 @njit(cache=True)
-def _rot(th, ph):
-    """R = R_y(th) R_x(ph) (``coupling.rotation``)."""
-    ct, st, cp, sp = math.cos(th), math.sin(th), math.cos(ph), math.sin(ph)
-    R = np.empty((3, 3))
-    R[0, 0], R[0, 1], R[0, 2] = ct, st * sp, st * cp
-    R[1, 0], R[1, 1], R[1, 2] = 0.0, cp, -sp
-    R[2, 0], R[2, 1], R[2, 2] = -st, ct * sp, ct * cp
-    return R
-
-
-@njit(cache=True)
-def tank_states(Y, D, gravity, grades, pivot_z, arm, thb):
+def tank_states(Y, D, gravity, grades, pivot_z, arm):
     """Packed tank states (wagons, 9) of wagon states Y and derivatives D (wagons, 44), wagon i
-    on the gradient angle grades[i], rad (``coupling.tank_state_from_wagon``)."""
-    n = Y.shape[1] // 2
+    on the gradient angle grades[i], rad (``frame.tank_kinematics``, the single wagon's)."""
     out = np.empty((Y.shape[0], 9))
     for i in range(Y.shape[0]):
-        gt = np.array([-gravity * math.sin(grades[i]), 0.0, gravity * math.cos(grades[i])])
-        th, ph = Y[i, _THC], Y[i, _PHC]
-        acc = D[i, n:]
-        R = _rot(th, ph)
-        thb_dd = acc[thb[0]] + acc[thb[1]]
-        aw = np.array([acc[_X] - pivot_z[i] * acc[_THC] - 0.5 * arm[i] * thb_dd, pivot_z[i] * acc[_PHC], acc[_ZC]])
-        r = gt - aw
-        for k in range(3):
-            out[i, k] = R[0, k] * r[0] + R[1, k] * r[1] + R[2, k] * r[2]
-        thd, phd = Y[i, n + _THC], Y[i, n + _PHC]
-        c, s = math.cos(ph), math.sin(ph)
-        out[i, 3], out[i, 4], out[i, 5] = phd, thd * c, -thd * s
-        out[i, 6], out[i, 7], out[i, 8] = acc[_PHC], acc[_THC] * c - thd * phd * s, -acc[_THC] * s - thd * phd * c
+        out[i] = frame.tank_kinematics(Y[i], D[i], gravity, pivot_z[i], arm[i], grades[i])
     return out
 
 
@@ -93,7 +66,7 @@ def _one_wagon(t0, dt, S0, S1, d, v, m, lam, zeta, axis, pxe, corr, mass, c, J):
 
 @njit(cache=True)
 def advance_all(t0, dt, S0, S1, th, ph, Dm, Vm, nm, M, LAM, ZETA, AX, PXE, CORR, FM, FC, FJ, WM, WC, WJ,
-                pivot_z, arm, thb, naive):
+                pivot_z, arm, naive):
     """Every wagon's oscillators over [t0, t0 + dt] (Dm, Vm (wagons, modes) in place) and its
     loads at the end: force, moment, centroid (wagons, 3) and the exchanged generalised force
     (wagons, 22) at the car-body angles th, ph (the remainder, or ``naive``: the total)."""
@@ -109,12 +82,7 @@ def advance_all(t0, dt, S0, S1, th, ph, Dm, Vm, nm, M, LAM, ZETA, AX, PXE, CORR,
         if not naive:
             rf, rm = rigid_loads(S1[i], WM[i], WC[i], WJ[i])
             f, mo = f - rf, mo - rm
-        fw = mat_vec3(_rot(th[i], ph[i]), f)
-        Q[i, _X], Q[i, _ZC] = fw[0], fw[2]
-        Q[i, _THC] = mo[1] - pivot_z[i] * fw[0]
-        Q[i, _PHC] = mo[0] + pivot_z[i] * fw[1]
-        Q[i, thb[0]] = -0.5 * arm[i] * fw[0]
-        Q[i, thb[1]] = -0.5 * arm[i] * fw[0]
+        Q[i] = frame.generalized_at(f, mo, th[i], ph[i], pivot_z[i], arm[i])
     return F, Mo, C, Q, FIRST
 
 
@@ -169,7 +137,7 @@ class MechanicalBatch:
         the car bodies' pitch and roll there)."""
         out = advance_all(t0, dt, S0, S1, np.ascontiguousarray(angles[:, 0]), np.ascontiguousarray(angles[:, 1]),
                           self.D, self.V, self.nm, self.M, self.LAM, self.ZETA, self.AX, self.PXE, self.CORR,
-                          *self.frozen, *self.wagon_frozen, self.pivot_z, self.arm, _THB, self.naive)
+                          *self.frozen, *self.wagon_frozen, self.pivot_z, self.arm, self.naive)
         self.push(t0 + dt)
         self.rise = [s.surface_rise_ratio(first) for s, first in zip(self.sloshes, out[4], strict=True)]
         for s, r in zip(self.sloshes, self.rise, strict=True):  # the models' linear-range record

@@ -102,9 +102,13 @@ class TrainModel(TrainJacobian):
         scheme = run.integrator
         if scheme == "rk4":
             raise ScenarioError("run.integrator", scheme, "a train needs an implicit integrator: 'ros23' or 'radau'")
-        kernel = _ros23_blocks(self.rhs, self) if scheme == "ros23" else None
-        self.stepper = Stepper(scheme, self.rhs, self.jac, 0.0, self.y0, run.rtol, atol, step_kernel=kernel,
-                               events=(stop,), max_steps=200000)
+        self.solo = self.n == 1 and self.wagons[0] is not None
+        if self.solo:  # no couplings: the train's ODE is the wagon's, integrated as the single wagon's
+            self.stepper = self.wagons[0].make_stepper(self.y0, (self.wagons[0].stop_event(),))
+        else:
+            kernel = _ros23_blocks(self.rhs, self) if scheme == "ros23" else None
+            self.stepper = Stepper(scheme, self.rhs, self.jac, 0.0, self.y0, run.rtol, atol, step_kernel=kernel,
+                                   events=(stop,), max_steps=200000)
         self.i_v, self.stopped_at_start = i_v, run.initial_speed <= run.stop_speed
         self._setup_batch()
         self._states = self._tank_states(0.0, self.y0)
@@ -307,6 +311,8 @@ class TrainModel(TrainJacobian):
     def _f_at(self, t: float, y: np.ndarray) -> np.ndarray:
         """rhs(t, y): the solver's own derivative where it has just stepped to (t, y) (the same
         numbers; the load ramp is changed only at the next ``advance``), else evaluated."""
+        if self.solo:  # as the single wagon (``model.WagonSide.kinematics``)
+            return self.wagons[0].w.rhs(t, y)
         s = self.stepper.solver
         if s is not None and s.t == t and getattr(s, "f", None) is not None and np.array_equal(s.y, y):
             return s.f
@@ -319,7 +325,7 @@ class TrainModel(TrainJacobian):
         Y = y[self._wsel].reshape(nw, 2 * N)
         grades = self.angles(Y[:, L.X] - self.start_offset[self.iw])  # each wagon where it is on the track
         return tx.tank_states(Y, ydot[self._wsel].reshape(nw, 2 * N), self.run.gravity, grades, self._pz,
-                              self._arm, L.THETA_B)
+                              self._arm)
 
     def _tank_states(self, t: float, y: np.ndarray, everyone: bool = False,
                      ydot: np.ndarray | None = None) -> list[TankState | None] | np.ndarray:
@@ -338,7 +344,8 @@ class TrainModel(TrainJacobian):
         F, Mo, C, Q = self._batch.advance(t0, dt, start, end, Y[:, [L.THC, L.PHC]])
         if self._added is not None:  # the loads hold -A q'', which the wagons' M + A already have
             acc = ydot[self._wsel].reshape(len(self.iw), 2 * N)[self._xk][:, N:]
-            Q = Q + np.einsum("kij,kj->ki", self._added, acc)
+            for j in range(len(Q)):  # as ``TankWagon.generalized`` does, wagon by wagon (the same sums)
+                Q[j] += self._added[j] @ acc[j]
         bad = ~(np.all(np.isfinite(F), axis=1) & np.all(np.isfinite(Mo), axis=1))
         bad |= (np.max(np.abs(F), axis=1) > self._fbound) | (np.max(np.abs(Mo), axis=1) > self._mbound)
         for j, k in enumerate(self._xk):

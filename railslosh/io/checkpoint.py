@@ -32,7 +32,7 @@ from ..scenario import flatten
 from .atomic import atomic_write
 
 FILENAME = "checkpoint.npz"
-FORMAT = "railslosh-checkpoint/3"
+FORMAT = "railslosh-checkpoint/4"
 _LEGACY = "checkpoint.pkl"  # formats 1-2 were pickles: never read
 
 
