@@ -181,9 +181,6 @@ def check_train(scenario: Scenario) -> None:
         raise ScenarioError("run.mode", scenario.run.mode, "a train ([train] vehicles) runs in mode 'coupled' only")
     if scenario.run.integrator == "rk4":
         raise ScenarioError("run.integrator", "rk4", "a train needs an implicit integrator: 'ros23' or 'radau'")
-    if scenario.coupling.iterations != 1:
-        raise ScenarioError("coupling.iterations", scenario.coupling.iterations,
-                            "a train exchanges the liquid loads explicitly: 1")
     models = registry()
     for i, v in enumerate(scenario.train.vehicles or []):
         if v.slosh_model is not None and v.slosh_model not in models:

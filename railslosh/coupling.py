@@ -129,19 +129,19 @@ class Aitken:
 
 
 class Coupler:
-    """The exchange between the wagon and the liquid over one step, preCICE-style: each side
-    advances by itself and can go back to a checkpoint; this object owns the scheme (which
-    load crosses: ``exchanged_load``), explicit or iterated coupling (``iterations``,
-    ``tolerance`` on the exchanged generalised force relative to ``force_scale``, Aitken
-    relaxation) and the runaway guard (a liquid load over ``force_bound`` N or
-    ``moment_bound`` N m stops the run).
+    """The exchange between the structure and the liquid over one step, preCICE-style: each
+    side advances by itself and can go back to a checkpoint; this object owns explicit or
+    iterated coupling (``iterations``, ``tolerance`` on the exchanged generalised force relative
+    to ``force_scale``, Aitken relaxation) and the runaway guard (``guard``: a liquid load over
+    ``force_bound`` N or ``moment_bound`` N m stops the run). The same coupler serves the single
+    wagon (``model.WagonSide``) and the whole train at once (``train_model.TrainModel``).
 
-    The wagon side provides ``tank_state()``, ``save()`` / ``load(saved)``,
-    ``advance(t1, e0, e1) -> TankState`` (the wagon under a generalised load ramping from e0
-    to e1 over the step), ``generalized(loads)`` (a tank load as generalised forces at the
-    wagon's current state), ``accept(ext_used, ext, fresh)`` and the accepted loads
-    ``ext`` (at the end of the last step) and ``ext_prev`` (at its start). The liquid side is a
-    ``SloshModel``.
+    The coupled system (both sides) provides ``tank_states()`` (the interface at the step's
+    start), ``save()`` / ``load(saved)``, ``step(t, dt, e0, e1, start)`` (advance the structure
+    under the exchanged generalised load ramping from e0 to e1 over [t, t + dt], then the
+    liquid over the tank motion from ``start``; return the liquid's new exchanged load, guarded
+    and of the scheme, ``exchanged_load``), ``accept(ext_used, ext, fresh)`` and the accepted
+    loads ``ext`` (at the end of the last step) and ``ext_prev`` (at its start), flat arrays.
     """
 
     def __init__(self, scheme: str, iterations: int, tolerance: float, force_scale: float,
@@ -149,39 +149,31 @@ class Coupler:
         self.scheme, self.iterations, self.tolerance = scheme, iterations, tolerance
         self.force_scale, self.force_bound, self.moment_bound = force_scale, force_bound, moment_bound
 
-    def advance(self, t: float, dt: float, wagon, liquid: SloshModel) -> Loads:
-        """Advance both sides from t to t + dt; return the liquid's loads at the end."""
+    def advance(self, t: float, dt: float, system) -> None:
+        """Advance both sides from t to t + dt."""
         from .errors import NumericalError
-        from .slosh.base import TankMotion
 
-        t1 = t + dt
-        start = wagon.tank_state()
-        explicit = self.iterations == 1
-        saved = None if explicit else (wagon.save(), liquid.checkpoint())
+        start = system.tank_states()
+        if self.iterations == 1:  # explicit: the load ramps from the last two exchanged values (continuous in time)
+            ext = system.ext
+            system.accept(ext, system.step(t, dt, system.ext_prev, ext, start), fresh=False)
+            return
+        saved = system.save()
         aitken = Aitken()
-        ext0, ext = wagon.ext, wagon.ext
+        ext0 = ext = system.ext
         change = 0.0
-        for it in range(self.iterations):
+        for it in range(self.iterations):  # iterated: from this step's start value to the current iterate
             if it:
-                wagon.load(saved[0])
-                liquid.restore(saved[1])
-            # explicit: the load ramps from the last two exchanged values (continuous in time);
-            # iterated: from this step's start value to the current iterate
-            end = wagon.advance(t1, wagon.ext_prev if explicit else ext0, ext)
-            loads = liquid.advance(TankMotion(t, dt, start, end))
-            new_ext = wagon.generalized(exchanged_load(liquid, loads, end, self.scheme))
-            self.guard(loads, t1)
-            if explicit:
-                wagon.accept(ext, new_ext, fresh=False)
-                return loads
+                system.load(saved)
+            new_ext = system.step(t, dt, ext0, ext, start)
             change = float(np.max(np.abs(new_ext - ext))) / self.force_scale
             if change < self.tolerance:
-                wagon.accept(new_ext, new_ext, fresh=True)  # the next step starts a fresh solver
-                return loads
+                system.accept(new_ext, new_ext, fresh=True)  # the next step starts a fresh solver
+                return
             ext = aitken.update(ext, new_ext)
         raise NumericalError(
             f"coupling iterations did not converge (change {change:.3g} > coupling.tolerance "
-            f"{self.tolerance:g} after {self.iterations})", t1,
+            f"{self.tolerance:g} after {self.iterations})", t + dt,
             "raise coupling.iterations or coupling.tolerance, or lower run.exchange_step")
 
     def guard(self, loads: Loads, t: float) -> None:

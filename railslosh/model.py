@@ -17,10 +17,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import coupling as cpl
 from .errors import NumericalError
 from .integrators import Stepper
 from .outputs import loads_outputs, tank_state_outputs
-from .slosh.base import Loads, SloshModel, TankState, rigid_loads
+from .slosh.base import Loads, SloshModel, TankMotion, TankState, rigid_loads
 from .tank_wagon import TankWagon
 from .wagon import layout as L
 from .wagon.brake import cylinder_pressure_at
@@ -85,22 +86,32 @@ class WagonSide:
         self._state_cache = (t, y, self.wagon._ramp, (ydot, state))
         return ydot, state
 
-    def save(self):
-        s = self.stepper
-        return (s.t, s.y.copy(), s.h, copy.deepcopy(s.t_events), copy.deepcopy(s.y_events))
-
-    def load(self, saved) -> None:
-        t, y, h, te, ye = copy.deepcopy(saved)
-        self.stepper.reset(t, y)
-        self.stepper.h, self.stepper.t_events, self.stepper.y_events = h, te, ye
-
-    def advance(self, t1: float, e0: np.ndarray, e1: np.ndarray) -> TankState:
-        self.part.set_ramp(self.stepper.t, t1, e0, e1)
-        self.stepper.advance_to(t1)
+    def tank_states(self) -> TankState:
         return self.tank_state()
 
-    def generalized(self, loads: Loads) -> np.ndarray:
-        return self.part.generalized(loads, self.stepper.y, self.kinematics()[0][N:])
+    def save(self):
+        s = self.stepper
+        return (s.t, s.y.copy(), s.h, copy.deepcopy(s.t_events), copy.deepcopy(s.y_events),
+                self.part.slosh.checkpoint())
+
+    def load(self, saved) -> None:
+        t, y, h, te, ye, liquid = copy.deepcopy(saved)
+        self.stepper.reset(t, y)
+        self.stepper.h, self.stepper.t_events, self.stepper.y_events = h, te, ye
+        self.part.slosh.restore(liquid)
+
+    def step(self, t: float, dt: float, e0: np.ndarray, e1: np.ndarray, start: TankState) -> np.ndarray:
+        """The wagon under the load ramp e0 -> e1 to t + dt, then the liquid over the step; the
+        liquid's new exchanged load (``coupling.Coupler``)."""
+        t1, part = t + dt, self.part
+        part.set_ramp(t, t1, e0, e1)
+        self.stepper.advance_to(t1)
+        ydot, end = self.kinematics()
+        loads = part.slosh.advance(TankMotion(t, dt, start, end))
+        new = part.generalized(cpl.exchanged_load(part.slosh, loads, end, part.run.scheme), self.stepper.y, ydot[N:])
+        part.guard(loads, t1)
+        part.loads = loads
+        return new
 
     def accept(self, ext_used: np.ndarray, ext: np.ndarray, fresh: bool) -> None:
         self.part.ext_prev, self.part.ext = ext_used, ext
@@ -173,7 +184,7 @@ class CoupledModel(CarriesLiquid):
             self.side.stepper.advance_to(t1)
             return
         try:
-            self.loads = self.coupler.advance(self.t, dt, self.side, self.slosh)
+            self.coupler.advance(self.t, dt, self.side)
         except NumericalError as exc:  # say where the wagon was: a runaway roll shows there
             raise NumericalError(f"{exc.what} ({self.attitude()})", exc.t, exc.advice) from exc
         if math.isnan(self.y[N + L.X]):

@@ -252,8 +252,8 @@ class CouplingConfig(BaseModel):
 
     model_config = _CFG
     scheme: Literal["remainder", "naive"] = Field("remainder", description="'remainder': the frozen liquid is in the wagon's equations and only the slosh remainder is exchanged (stable; correction 13 in docs/model.md); 'naive': the paper's Fig. 7, the total liquid load lagged one exchange step (unstable for heavy liquid, kept for demonstration).")
-    iterations: int = Field(1, ge=1, le=50, description="Coupling iterations per exchange step (1: explicit); 1 .. 50.")
-    tolerance: float = Field(1e-6, gt=0, description="Relative convergence tolerance of the coupling iterations on the exchanged force, dimensionless; > 0.")
+    iterations: int = Field(1, ge=1, le=50, description="Coupling iterations per exchange step (1: explicit); 1 .. 50. In a train the whole train's step is iterated, all exchanging wagons' loads relaxed together (docs/train.md, 'Iterated coupling').")
+    tolerance: float = Field(1e-6, gt=0, description="Relative convergence tolerance of the coupling iterations on the exchanged force (relative to the wagon's weight; in a train the lightest exchanging wagon's), dimensionless; > 0.")
 
 
 class RunConfig(BaseModel):

@@ -26,11 +26,13 @@ import math
 
 import numpy as np
 
+from . import coupling as cpl
 from . import train_exchange as tx
-from .errors import NumericalError, ScenarioError
+from .errors import ScenarioError
 from .integrators import Event, Stepper
 from .model import RunSettings
 from .slosh.base import TankState
+from .train_coupling import TrainCoupling
 from .train_jacobian import TrainJacobian, _ros23_blocks
 from .train_wagon import RigidUnit, TankWagonUnit, _rhs_all, _Wagon
 from .wagon import brake as brk
@@ -43,7 +45,7 @@ N = L.N_DOF
 __all__ = ["RigidUnit", "TankWagonUnit", "TrainModel"]  # the units live in train_wagon
 
 
-class TrainModel(TrainJacobian):
+class TrainModel(TrainJacobian, TrainCoupling):
     """The train (module docstring); the model protocol of ``simulation.Model``.
 
     ``units``: front to rear, ``TankWagonUnit`` or ``RigidUnit``; ``law``: a coupling law of
@@ -112,6 +114,9 @@ class TrainModel(TrainJacobian):
         self.i_v, self.stopped_at_start = i_v, run.initial_speed <= run.stop_speed
         self._setup_batch()
         self._states = self._tank_states(0.0, self.y0)
+        weights = [w.w.total_mass * run.gravity for w in self._xw]
+        self.coupler = cpl.Coupler(run.scheme, run.iterations, run.tolerance, min(weights, default=1.0),
+                                   np.inf, np.inf)  # the guard is each wagon's own
         self.pool, self._remote = None, []  # the CFD wagons' worker processes (``use_workers``)
 
     # ------------------------------------------------------------------ set-up
@@ -291,14 +296,15 @@ class TrainModel(TrainJacobian):
             self._fbound = np.array([w.coupler.force_bound for w in xs])
             self._mbound = np.array([w.coupler.moment_bound for w in xs])
 
-    def _set_ramps(self, t0: float, t1: float) -> None:
-        """Each exchanging wagon's load ramp over [t0, t1] (``WagonModel.set_ext_ramp``) into the
-        stacked kernel arguments: the ramp's times, end value and change (what ``kernel_args``
-        gives; with wheel-slide protection the wagon's arguments are rebuilt)."""
+    def _set_ramps(self, t0: float, t1: float, e0: np.ndarray, e1: np.ndarray) -> None:
+        """Each exchanging wagon's load ramp over [t0, t1] from its row of e0 to its row of e1
+        (``WagonModel.set_ext_ramp``) into the stacked kernel arguments: the ramp's times, end
+        value and change (what ``kernel_args`` gives; with wheel-slide protection the wagon's
+        arguments are rebuilt)."""
         if not self._xk.size:
             return
-        for w in self._xw:
-            w.w.set_ext_ramp(t0, t1, w.ext_prev, w.ext)
+        for w, a, b in zip(self._xw, e0, e1, strict=True):
+            w.w.set_ext_ramp(t0, t1, a, b)
         if self._plain_ramp:
             PF, EXT, DEXT = self._kargs[0], self._kargs[5], self._kargs[6]
             PF[self._xk, kernels.IEXT], PF[self._xk, kernels.IEXT + 1] = t0, t1
@@ -375,25 +381,16 @@ class TrainModel(TrainJacobian):
                 self._restack(k)
 
     def advance(self, dt: float) -> None:
-        """Advance the train and every liquid from t to t + dt."""
-        t0, t1 = self.t, self.t + dt
+        """Advance the train and every liquid from t to t + dt (``coupling.Coupler`` over the
+        whole train, ``train_coupling``)."""
+        t0 = self.t
         if self._wsp:
             self._wsp_update(t0, self.y)
-        self._set_ramps(t0, t1)
-        y = self.stepper.advance_to(t1)
-        if not np.all(np.isfinite(y)):
-            raise NumericalError("train state became NaN", t1, "lower run.exchange_step")
-        ydot = self._f_at(t1, y)
-        start, self._states = self._states, self._tank_states(t1, y, ydot=ydot)
-        if self._batch is not None:
-            self._exchange_batch(t0, dt, start, self._states, y, ydot)
-            return
-        sent = {i: self.wagons[i].submit(t0, dt, start[i], self._states[i]) for i in self._remote}  # all at once
-        for i, (o, w) in enumerate(zip(self.off, self.wagons, strict=True)):  # then in wagon order
-            if i in sent:
-                w.finish(sent[i], t1, self._states[i], y[o:o + 2 * N], ydot[o + N:o + 2 * N])
-            elif w is not None and w.exchanging:
-                w.exchange(t0, dt, start[i], self._states[i], y[o:o + 2 * N], ydot[o + N:o + 2 * N])
+        if self._xk.size and self.run.iterations > 1:
+            self.coupler.advance(t0, dt, self)
+        else:  # explicit (also with nothing to exchange): the coupler's one-iteration step
+            ext = self.ext
+            self.accept(ext, self.step(t0, dt, self.ext_prev, ext, self._states), fresh=False)
 
     # ------------------------------------------------------------------ CFD wagons in workers
     def use_workers(self, workers: int) -> None:

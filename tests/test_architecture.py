@@ -19,7 +19,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("errors",),
     ("integrators", "outputs", "wagon", "tank", "slosh", "train"),  # physics
     ("frame", "tank_wagon", "coupling", "model", "motion", "prescribed", "train_wagon", "train_jacobian",
-     "train_exchange", "train_model", "train_workers"),  # models (own the state)
+     "train_exchange", "train_coupling", "train_model", "train_workers"),  # models (own the state)
     ("scenario", "input_checks", "presets"),                     # the schema and its vehicle data
     ("build", "memory", "summary", "io", "io.atomic", "io.motion_table", "io.timeseries", "io.checkpoint",
      "io.fields", "io.vtk_xml", "io.tank_surface", "io.outdir"),
@@ -30,7 +30,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
 #: physics modules allowed to read the schema: the factory of each package, in one place
 FACTORIES = {"tank.factory"}  # build_tank(TankConfig)
 LAYOUT_USERS = ("wagon", "frame", "tank_wagon", "coupling", "model", "train_model", "train_wagon", "train_jacobian",
-                "train_exchange")
+                "train_exchange", "train_coupling")
 
 
 def _name(path: Path) -> str:

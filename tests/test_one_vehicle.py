@@ -24,9 +24,10 @@ SLOSH = {"rigid": {"model": "rigid"}, "quasi_static": {"model": "quasi_static"},
          "mechanical": {"model": "mechanical"}, "cfd": {"model": "cfd", "cells": 1200}}
 
 
-def _pair(slosh: dict, steps: int):
-    single = build(scenario_from_dict({**BASE, "slosh": slosh}))[1]
-    train = build(scenario_from_dict({**BASE, "slosh": slosh, "train": {
+def _pair(slosh: dict, steps: int, coupling: dict | None = None):
+    base = {**BASE, "coupling": coupling or {}}
+    single = build(scenario_from_dict({**base, "slosh": slosh}))[1]
+    train = build(scenario_from_dict({**base, "slosh": slosh, "train": {
         "vehicles": [{"kind": "tank_wagon"}], "brake_propagation_speed": float("inf")}}))[1]
     out = []
     for _ in range(steps):
@@ -55,6 +56,16 @@ def test_a_single_wagon_is_a_one_wagon_train_bit_for_bit(name):
         assert v < 20.0 - 0.1
     if name != "rigid":  # the liquid is exchanged (the gradient and the brake move it)
         assert abs(float(f1[0])) > 1.0 and np.any(w.ext != 0.0)
+
+
+@pytest.mark.parametrize("name", ["quasi_static", "mechanical"])
+def test_iterated_coupling_of_a_one_wagon_train_is_the_single_wagons(name):
+    """``coupling.iterations`` > 1: one ``coupling.Coupler`` serves the single wagon and the
+    whole train (``train_coupling``); with one wagon they iterate to the same bits."""
+    single, train, states = _pair(SLOSH[name], 120, {"iterations": 12, "tolerance": 1e-7})
+    for k, (a, b) in enumerate(states):
+        assert np.array_equal(a, b), f"{name}: states differ after step {k + 1}"
+    assert np.array_equal(single.part.ext, train.wagons[0].ext)
 
 
 def test_the_one_wagon_train_takes_the_batched_mechanical_exchange():

@@ -1,0 +1,74 @@
+"""The train's liquid exchange as one coupled system (``railslosh/train_coupling.py``, issue #25
+item 3): iterated coupling over the whole train (``coupling.iterations``, Aitken) converges to
+the fine-step solution that the explicit exchange approaches only at first order, and couplings
+with no viscous damping (a linear spring, the screw coupling's hysteretic buffers) stay stable
+with the mechanical liquid over a whole stop.
+
+The case: a locomotive and two tank wagons, 100 km/h, the emergency brake in P propagating at
+250 m/s from the front (the wagons brake later than the locomotive: asymmetric)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from railslosh.build import build
+from railslosh.scenario import scenario_from_dict
+
+
+def _train(dt: float, iterations: int, end: float, coupling: dict, rtol: float = 1e-6):
+    data = {"run": {"initial_speed": 27.78, "end_time": end, "exchange_step": dt, "rtol": rtol, "atol": 1e-8},
+            "slosh": {"model": "mechanical"}, "coupling": {"iterations": iterations, "tolerance": 1e-9},
+            "train": {"vehicles": [{"kind": "vehicle", "preset": "db151"}, {"kind": "tank_wagon", "count": 2}],
+                      "coupling": coupling}}
+    return build(scenario_from_dict(data))[1]
+
+
+def _run(dt: float, iterations: int, end: float = 4.0,
+         coupling: dict | None = None, rtol: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
+    """Coupler forces at every exchange step (steps, 2), N, and the vehicles' final positions, m."""
+    m = _train(dt, iterations, end, coupling or {"kind": "linear", "stiffness": 5e6, "damping": 0.0}, rtol)
+    forces = []
+    for _ in range(int(round(end / dt))):
+        m.advance(dt)
+        forces.append(m.sample()["coupler_force"].copy())
+    return np.array(forces), m.sample()["vehicle_x"]
+
+
+def test_iterated_coupling_of_a_train_converges_where_the_explicit_lags():
+    """Against the iterated solution at 0.005 s: the explicit exchange's error halves with the
+    step (first order: the lag), and the iterated exchange at 0.02 s is far closer than the
+    explicit at the same step (measured: coupler force 35 N against 396 N, positions 1.9e-5 m
+    against 4.4e-3 m)."""
+    ref_f, ref_x = _run(0.005, 30)
+    err = {}
+    for it, dt in ((1, 0.02), (1, 0.01), (30, 0.02)):
+        f, x = _run(dt, it)
+        k = int(round(dt / 0.005))
+        err[it, dt] = (float(np.max(np.abs(f - ref_f[k - 1::k]))), float(np.max(np.abs(x - ref_x))))
+    assert 1.6 < err[1, 0.02][0] / err[1, 0.01][0] < 2.5  # first order in the exchange step
+    assert 1.6 < err[1, 0.02][1] / err[1, 0.01][1] < 2.5
+    assert err[30, 0.02][0] < 0.2 * err[1, 0.02][0]
+    assert err[30, 0.02][1] < 0.02 * err[1, 0.02][1]
+    assert np.max(np.abs(ref_f)) > 5e3  # the couplers work (kN while the brake propagates)
+
+
+@pytest.mark.parametrize("coupling", [{"kind": "linear", "stiffness": 5e6, "damping": 0.0},
+                                      {"kind": "screw", "damping": 0.0}], ids=["linear", "screw"])
+def test_couplings_without_viscous_damping_stay_stable_with_the_mechanical_liquid(coupling):
+    """60 s, through the stop and 20 s beyond, explicit exchange at 0.01 s (the liquid's
+    instantaneous part in the mass matrices): the coupler forces stay bounded by what the
+    braking gave them (no growth after the stop) and the train comes to rest."""
+    m = _train(0.01, 1, 60.0, coupling, rtol=1e-4)
+    peak_braking, peak_after, stop = 0.0, 0.0, None
+    for _ in range(6000):
+        m.advance(0.01)
+        f = float(np.max(np.abs(m.sample()["coupler_force"])))
+        stop = stop if stop is not None or m.events()["stop_time"] is None else m.t
+        if stop is None:
+            peak_braking = max(peak_braking, f)
+        elif m.t > stop + 10.0:
+            peak_after = max(peak_after, f)
+    assert stop is not None and 30.0 < stop < 45.0
+    assert peak_braking > 1e4 and np.all(np.isfinite(m.y))
+    assert peak_after < peak_braking
