@@ -148,14 +148,14 @@ def _slosh(plan: Plan, tank: Any):
     return cls.from_scenario(plan.scenario, tank)
 
 
-def build_model(plan: Plan, workers: int = 1):
+def build_model(plan: Plan, workers: int = 1, scheduler: str | None = None):
     """The model of a plan (its tank and slosh model inside); ``workers``: the processes a
-    train's CFD wagons run in (``check_workers``; 1: in this process). A model with workers
-    has a ``close()`` to end them."""
+    train's CFD wagons run in (``check_workers``; 1: in this process), or ``scheduler``: the
+    address of the Dask cluster they run on. A model with workers has a ``close()`` to end them."""
     sc = plan.scenario
-    check_workers(plan, workers)
+    check_workers(plan, workers, scheduler)
     if sc.train.vehicles is not None:
-        return build_train(plan, workers)
+        return build_train(plan, workers, scheduler)
     slosh = _slosh(plan, plan.tank)
     if sc.run.mode == "prescribed":
         from .prescribed import PrescribedModel
@@ -196,11 +196,19 @@ def cfd_wagons(scenario: Scenario) -> int:
                if e.kind == "tank_wagon" and (e.slosh_model or scenario.slosh.model) == "cfd")
 
 
-def check_workers(plan: Plan, workers: int) -> None:
-    """``--workers``: at least 1, at most the train's CFD wagons (each worker holds whole wagons)."""
+def check_workers(plan: Plan, workers: int, scheduler: str | None = None) -> None:
+    """``--workers``: at least 1, at most the train's CFD wagons (each worker holds whole wagons);
+    ``--scheduler``: a train with CFD wagons, and not with ``--workers`` above 1."""
     if workers < 1:
         raise ScenarioError("--workers", workers, "must be at least 1")
     n = cfd_wagons(plan.scenario)
+    if scheduler is not None:
+        if workers > 1:
+            raise ScenarioError("--workers", workers, "give --workers (local processes) or --scheduler "
+                                "(a Dask cluster), not both")
+        if n == 0:
+            raise ScenarioError("--scheduler", scheduler, "runs the CFD tank wagons of a train on a Dask "
+                                "cluster; this scenario has none")
     if workers > max(1, n):
         raise ScenarioError("--workers", workers, f"at most the number of CFD tank wagons of the train ({n}): "
                             "each worker process runs whole wagons' liquids")
@@ -260,9 +268,10 @@ def train_units(plan: Plan) -> list:
     return units
 
 
-def build_train(plan: Plan, workers: int = 1):
+def build_train(plan: Plan, workers: int = 1, scheduler: str | None = None):
     """The ``train_model.TrainModel`` of a plan with a [train] table; its CFD wagons' liquids
-    in ``workers`` processes where more than 1 (``TrainModel.use_workers``)."""
+    in ``workers`` processes where more than 1, or on the Dask cluster at ``scheduler``
+    (``TrainModel.use_workers``)."""
     from .model import RunSettings
     from .train_model import TrainModel
     from .wagon.brake import fill_timing
@@ -279,11 +288,11 @@ def build_train(plan: Plan, workers: int = 1):
     buffer_z = sc.wagon.tank_axis_height - sc.wagon.buffer_height
     model = TrainModel(train_units(plan), coupling_law(sc.train.coupling), sc.contact, settings, sc.track, buffer_z,
                        tau, sc.contact.creep_regularization_speed, (law, dead, b.position))
-    model.use_workers(workers)
+    model.use_workers(workers, scheduler)
     return model
 
 
-def build(scenario: Scenario, workers: int = 1):
-    """Plan and model of a scenario: ``(plan, model)`` (``workers``: ``build_model``'s)."""
+def build(scenario: Scenario, workers: int = 1, scheduler: str | None = None):
+    """Plan and model of a scenario: ``(plan, model)`` (``workers``, ``scheduler``: ``build_model``'s)."""
     p = plan(scenario)
-    return p, build_model(p, workers)
+    return p, build_model(p, workers, scheduler)

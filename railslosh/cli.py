@@ -168,7 +168,11 @@ def cmd_run(args) -> int:
         out = Path(args.out) if args.out else Path("runs") / Path(args.scenario).stem
     od = _output_dir(args, out)  # --out checked now, claimed (locked) below
     plan = make_plan(sc)  # validates every setting (and the memory a CFD grid needs) before anything is written
-    check_workers(plan, args.workers)
+    check_workers(plan, args.workers, args.scheduler)
+    if args.scheduler is not None:  # a cluster that does not answer: refused before anything is written
+        from .train_dask import connect
+
+        connect(args.scheduler).close()
     if restart is None:
         _compile_notice(sc, args.quiet)
     if StopRequest.requested:
@@ -177,7 +181,7 @@ def cmd_run(args) -> int:
         cb, prog = _progress(sc.run.end_time, args.quiet)
         try:
             res = simulate(sc, callbacks=[cb] if cb else None, fields_dir=out / "fields", checkpoint_dir=out,
-                           restart=restart, plan=plan, workers=args.workers)
+                           restart=restart, plan=plan, workers=args.workers, scheduler=args.scheduler)
         finally:
             if prog is not None:
                 prog.stop()
@@ -250,6 +254,10 @@ def main(argv: list[str] | None = None) -> int:
                    help="run a train's CFD wagons in N local processes, one Numba thread each unless "
                         "NUMBA_NUM_THREADS is set (default 1: in this process; at most the number of CFD "
                         "wagons); the results do not depend on N")
+    r.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run a train's CFD wagons as actors on the Dask cluster at ADDRESS (e.g. "
+                        "tcp://host:8786; start its workers with --nthreads 1 and NUMBA_NUM_THREADS=1); "
+                        "the results are those of the run in this process")
     r.set_defaults(func=cmd_run)
     d = sub.add_parser("show-defaults", help="print the full default scenario as TOML")
     d.set_defaults(func=cmd_show_defaults)

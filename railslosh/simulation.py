@@ -173,7 +173,7 @@ class Result:
 def simulate(scenario, callbacks: list[Callback] | None = None, wall_time_limit: float | None = None,
              fields_dir: Path | None = None, checkpoint_dir: Path | None = None,
              restart: Checkpoint | None = None, model: Model | None = None, plan: Plan | None = None,
-             workers: int = 1) -> Result:
+             workers: int = 1, scheduler: str | None = None) -> Result:
     """Run a scenario in memory and return its Result (``.summary``, ``.timeseries``).
 
     ``fields_dir``: where the CFD fields go at ``output.fields_interval`` (VTK, ``io/fields.py``).
@@ -184,8 +184,9 @@ def simulate(scenario, callbacks: list[Callback] | None = None, wall_time_limit:
     (ScenarioError otherwise). ``plan`` / ``model``: what ``build.build(scenario)`` made, when
     the caller built it already (the CLI does, to validate before anything is written).
     ``workers``: the processes a train's CFD wagons run in (``build.build_model``; the results
-    do not depend on it); the model built here has its workers closed when the run ends, on
-    error or interrupt too (a model passed in is the caller's to close).
+    do not depend on it), or ``scheduler`` the Dask cluster they run on; the model built here
+    has its workers closed when the run ends, on error or interrupt too (a model passed in is
+    the caller's to close).
     """
     from .build import build_model
     from .build import plan as make_plan
@@ -195,7 +196,7 @@ def simulate(scenario, callbacks: list[Callback] | None = None, wall_time_limit:
     if restart is not None:
         check_restart(scenario, restart)
     own = model is None
-    model = build_model(plan, workers) if own else model
+    model = build_model(plan, workers, scheduler) if own else model
     try:
         return _simulate(scenario, plan, model, callbacks, wall_time_limit, fields_dir, checkpoint_dir, restart)
     finally:

@@ -91,6 +91,10 @@ SUMMARY: tuple[Key, ...] = (
     Key("train_stopping_distance_m", "train stopping distance", "m", "float", "distance the front vehicle travelled until then"),
     Key("max_wheel_unloading_vehicle", "vehicle of max unloading", "", "int",
         "the vehicle (1 the front one) of max_wheel_unloading_ratio in a train"),
+    Key("max_surface_rise_ratio", "surface rise / room", "", "float",
+        "the mechanical analogue's linear free surface at the wall, its largest rise over the smaller of the liquid "
+        "depth and the ullage (in a train the largest wagon's, max_surface_rise_vehicle); above 1 the analogue is "
+        "outside its range and the summary warns (null: another slosh model)"),
     Key("warnings", "warnings", "", "list", "present when a figure above could not be trusted: what, and what to change"),
 )
 #: fewer samples than this up to the stop leave the braking unresolved (the maximum deceleration is not reported)
@@ -101,7 +105,7 @@ KEYS: dict[str, Key] = {k.key: k for k in SUMMARY}
 TABLE_KEYS = ("slosh_model", "complete", "stopping_distance_m", "stopping_time_s", "max_deceleration_m_s2",
               "mean_deceleration_m_s2", "distance_deceleration_m_s2", "braked_weight_percentage",
               "max_abs_slosh_force_x_N", "max_abs_slosh_moment_y_Nm", "max_abs_carbody_pitch_rad",
-              "max_wheel_unloading_ratio", "wall_time_s")
+              "max_wheel_unloading_ratio", "max_surface_rise_ratio", "wall_time_s")
 
 
 #: the terminal's summary table of a train (``vehicles`` in the summary): the in-train forces
@@ -110,14 +114,14 @@ TRAIN_TABLE_KEYS = ("slosh_model", "complete", "train_stopping_distance_m", "tra
                     "max_deceleration_m_s2", "distance_deceleration_m_s2", "braked_weight_percentage",
                     "max_coupler_compression_N", "max_coupler_compression_coupling", "max_coupler_compression_time_s",
                     "max_coupler_tension_N", "max_coupler_tension_coupling", "max_wheel_unloading_ratio",
-                    "max_wheel_unloading_vehicle", "wall_time_s")
+                    "max_wheel_unloading_vehicle", "max_surface_rise_ratio", "wall_time_s")
 
 
 #: the sweep's per-case columns (sweep.csv, sweep.md)
 SWEEP_KEYS = ("slosh_model", "liquid_mass_kg", "stopping_distance_m", "stopping_time_s", "max_deceleration_m_s2",
               "mean_deceleration_m_s2", "distance_deceleration_m_s2", "braked_weight_percentage",
               "max_abs_slosh_force_x_N", "max_abs_slosh_moment_y_Nm", "max_abs_carbody_pitch_rad",
-              "max_wheel_unloading_ratio", "wall_time_s")
+              "max_wheel_unloading_ratio", "max_surface_rise_ratio", "wall_time_s")
 
 #: the sweep's per-case columns of a train study: the in-train forces instead of the single
 #: wagon's slosh loads and pitch
@@ -125,7 +129,7 @@ TRAIN_SWEEP_KEYS = ("slosh_model", "liquid_mass_kg", "train_stopping_distance_m"
                     "max_deceleration_m_s2", "distance_deceleration_m_s2", "braked_weight_percentage",
                     "max_coupler_compression_N", "max_coupler_compression_coupling", "max_coupler_tension_N",
                     "max_coupler_tension_coupling", "max_wheel_unloading_ratio", "max_wheel_unloading_vehicle",
-                    "wall_time_s")
+                    "max_surface_rise_ratio", "wall_time_s")
 
 
 def header(key: str) -> str:
@@ -203,6 +207,7 @@ def summarize(case: dict, arrays: dict, info: dict, events: dict, diagnostics: d
     if status.get("interrupted"):
         out["interrupted"] = True
     rise = diagnostics.get("max_surface_rise_ratio")
+    out["max_surface_rise_ratio"] = None if rise is None else float(rise)
     if rise is not None and rise > RISE_LIMIT:
         warnings.append(f"the mechanical analogue left its linear range: its linear free surface would rise {rise:.2g} "
                         "times the ullage (or the liquid depth) at the wall, through the roof or the bottom; its slosh "

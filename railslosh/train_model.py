@@ -393,19 +393,25 @@ class TrainModel(TrainJacobian, TrainCoupling):
             self.accept(ext, self.step(t0, dt, self.ext_prev, ext, self._states), fresh=False)
 
     # ------------------------------------------------------------------ CFD wagons in workers
-    def use_workers(self, workers: int) -> None:
+    def use_workers(self, workers: int, scheduler: str | None = None) -> None:
         """Run the CFD wagons' liquids in ``workers`` local processes (``train_workers``; 1: here,
-        as before). Each exchange step sends every such wagon its tank motion first, then takes
-        their loads in wagon order; the numbers are those of the run in this process."""
-        from .train_workers import WagonPool
-
+        as before), or as actors on the Dask cluster at ``scheduler`` (``train_dask``). Each
+        exchange step sends every such wagon its tank motion first, then takes their loads in
+        wagon order; the numbers are those of the run in this process."""
         cfd = [i for i, w in enumerate(self.wagons) if w is not None and w.exchanging and w.slosh.name == "cfd"]
-        if workers <= 1 or not cfd:
+        if (workers <= 1 and scheduler is None) or not cfd:
             return
         if self.pool is not None:
             raise RuntimeError("the CFD wagons run in workers already")
-        self.pool = WagonPool([self.wagons[i].slosh for i in cfd], [self.wagons[i].unit.label for i in cfd],
-                              workers)
+        models, labels = [self.wagons[i].slosh for i in cfd], [self.wagons[i].unit.label for i in cfd]
+        if scheduler is not None:
+            from .train_dask import DaskWagonPool
+
+            self.pool = DaskWagonPool(models, labels, scheduler)
+        else:
+            from .train_workers import WagonPool
+
+            self.pool = WagonPool(models, labels, workers)
         for i, proxy in zip(cfd, self.pool.proxies, strict=True):
             self.wagons[i].slosh = proxy
         self._remote = cfd

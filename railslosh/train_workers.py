@@ -32,6 +32,29 @@ THREAD_VARS = ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "
 ADVICE = "the last checkpoint.npz in the run directory is usable: continue with --restart"
 
 
+def answer(models: dict[int, SloshModel], op: str, key: int, arg: Any) -> tuple[str, Any]:
+    """A worker's reply to request ``op`` for wagon ``key``: ("ok", value) or
+    ("error", (kind, what, t, advice)), ``kind`` "numerical" (the solver's own stop) or "failed"."""
+    try:
+        m = models[key]
+        if op == "advance":
+            out: Any = m.advance(arg)
+        elif op == "checkpoint":
+            out = m.checkpoint()
+        elif op == "restore":
+            out = m.restore(arg)
+        elif op == "diagnostics":
+            out = m.diagnostics()
+        else:
+            raise ValueError(f"unknown request {op!r}")
+        return "ok", out
+    except NumericalError as exc:
+        return "error", ("numerical", exc.what, exc.t, exc.advice)
+    except Exception as exc:  # noqa: BLE001 - reported to the parent, which stops the run
+        traceback.print_exc()
+        return "error", ("failed", f"{type(exc).__name__}: {exc}", None, ADVICE)
+
+
 def _serve(conn, models: dict[int, SloshModel]) -> None:
     """A worker: answer (seq, op, key, arg) requests on ``conn`` until None or the pipe closes.
     Replies (seq, "ok", value) or (seq, "error", (kind, what, t, advice))."""
@@ -46,25 +69,7 @@ def _serve(conn, models: dict[int, SloshModel]) -> None:
             return
         seq, op, key, arg = msg
         try:
-            m = models[key]
-            if op == "advance":
-                out: Any = m.advance(arg)
-            elif op == "checkpoint":
-                out = m.checkpoint()
-            elif op == "restore":
-                out = m.restore(arg)
-            elif op == "diagnostics":
-                out = m.diagnostics()
-            else:
-                raise ValueError(f"unknown request {op!r}")
-            reply = (seq, "ok", out)
-        except NumericalError as exc:
-            reply = (seq, "error", ("numerical", exc.what, exc.t, exc.advice))
-        except Exception as exc:  # noqa: BLE001 - reported to the parent, which stops the run
-            traceback.print_exc()
-            reply = (seq, "error", ("failed", f"{type(exc).__name__}: {exc}", None, ADVICE))
-        try:
-            conn.send(reply)
+            conn.send((seq, *answer(models, op, key, arg)))
         except (BrokenPipeError, OSError):
             return
 
@@ -101,6 +106,14 @@ class _Worker:
                 return None
         return self.replies.pop(seq)
 
+    def lost(self) -> str:
+        """What happened to the worker that did not reply: its exit."""
+        code = self.proc.exitcode
+        if code is None:
+            self.proc.join(1.0)
+            code = self.proc.exitcode
+        return f"(pid {self.proc.pid}) died (exit {code})"
+
     def close(self, timeout: float = 5.0) -> None:
         try:
             self.conn.send(None)
@@ -126,7 +139,9 @@ class RemoteSlosh:
 
     @property
     def pid(self) -> int | None:
-        return self.worker.proc.pid
+        """The worker's process id (None on a Dask cluster)."""
+        proc = getattr(self.worker, "proc", None)
+        return None if proc is None else proc.pid
 
     @property
     def mass(self) -> float:
@@ -161,11 +176,7 @@ class RemoteSlosh:
     def _call(self, seq: int, t: float) -> Any:
         r = self.worker.reply(seq)
         if r is None:
-            code = self.worker.proc.exitcode
-            if code is None:
-                self.worker.proc.join(1.0)
-                code = self.worker.proc.exitcode
-            raise NumericalError(f"{self.label}'s CFD worker (pid {self.pid}) died (exit {code})", t, ADVICE)
+            raise NumericalError(f"{self.label}'s CFD worker {self.worker.lost()}", t, ADVICE)
         status, value = r
         if status == "ok":
             return value

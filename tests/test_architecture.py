@@ -19,7 +19,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("errors",),
     ("integrators", "outputs", "wagon", "tank", "slosh", "train"),  # physics
     ("frame", "tank_wagon", "coupling", "model", "motion", "prescribed", "train_wagon", "train_jacobian",
-     "train_exchange", "train_coupling", "train_model", "train_workers"),  # models (own the state)
+     "train_exchange", "train_coupling", "train_model", "train_workers", "train_dask"),  # models (own the state)
     ("scenario", "input_checks", "presets"),                     # the schema and its vehicle data
     ("build", "memory", "summary", "io", "io.atomic", "io.motion_table", "io.timeseries", "io.checkpoint",
      "io.fields", "io.vtk_xml", "io.tank_surface", "io.outdir"),

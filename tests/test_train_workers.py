@@ -145,3 +145,35 @@ def test_workers_do_not_outlive_a_killed_parent(tmp_path):
     while not all(_gone(k) for k in kids) and time.monotonic() < deadline:
         time.sleep(0.1)
     assert all(_gone(k) for k in kids)
+
+
+def test_a_dask_cluster_equals_the_run_in_process_bitwise(tmp_path):
+    """--scheduler: each CFD wagon's liquid an actor on a Dask worker (two workers of a local
+    cluster, one thread each): the time series and summary of the run in this process, bit for
+    bit, and a checkpoint written through the actors."""
+    distributed = pytest.importorskip("distributed")
+    toml = _toml(tmp_path)
+    assert _run(toml, tmp_path / "here") == 0
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        address = cluster.scheduler_address
+        assert _run(toml, tmp_path / "dask", "--scheduler", address) == 0
+        assert load_checkpoint(tmp_path / "dask").time > 0.0
+    assert_same_run(tmp_path / "here", tmp_path / "dask")
+
+
+@pytest.mark.parametrize("extra, words", [
+    (("--scheduler", "tcp://127.0.0.1:9"), ("--scheduler = 'tcp://127.0.0.1:9'", "cannot connect")),
+    (("--scheduler", "tcp://127.0.0.1:9", "--workers", "2"), ("--workers = 2", "not both"))])
+def test_bad_scheduler_is_one_line(tmp_path, capsys, extra, words):
+    """A scheduler that does not answer, or --scheduler with --workers: exit 2, one line,
+    nothing written."""
+    pytest.importorskip("distributed")
+    one_line(capsys, _run(_toml(tmp_path), tmp_path / "out", *extra), *words)
+    assert not (tmp_path / "out").exists()
+
+
+def test_scheduler_needs_cfd_wagons(tmp_path, capsys):
+    data = {**TRAIN, "slosh": {"model": "mechanical"}}
+    one_line(capsys, _run(_toml(tmp_path, data), tmp_path / "out", "--scheduler", "tcp://127.0.0.1:9"),
+             "--scheduler = 'tcp://127.0.0.1:9'", "none")

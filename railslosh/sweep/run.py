@@ -25,7 +25,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..errors import ScenarioError
 from ..io.atomic import atomic_text
 from ..scenario import Scenario, load_scenario, scenario_from_dict
 from ..summary import SWEEP_KEYS, TRAIN_SWEEP_KEYS, header
@@ -266,16 +265,10 @@ def _collect(case: Case, fut: Future, out: Path) -> Outcome:
 
 
 def _connect(scheduler: str) -> Any:
-    """A ``distributed.Client`` of the Dask scheduler at ``scheduler``."""
-    try:
-        from distributed import Client
-    except ImportError:
-        raise ScenarioError("--scheduler", scheduler, "needs the optional Dask extra: "
-                            "pip install 'railslosh[dask]'") from None
-    try:
-        return Client(scheduler, timeout=10)
-    except (OSError, TimeoutError) as exc:
-        raise ScenarioError("--scheduler", scheduler, f"cannot connect: {exc}") from None
+    """A ``distributed.Client`` of the Dask scheduler at ``scheduler`` (``train_dask.connect``)."""
+    from ..train_dask import connect
+
+    return connect(scheduler)
 
 
 def _prepare_dirs(out: Path, outcomes: list[Outcome]) -> None:
