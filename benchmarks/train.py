@@ -99,6 +99,9 @@ def main() -> None:
     ap.add_argument("--locomotive", action="store_true", help="a DB 151 locomotive in front of the wagons")
     ap.add_argument("--brake", default="pneumatic", choices=("pneumatic", "torque"))
     ap.add_argument("--workers", type=int, default=1, help="processes for the CFD wagons (railslosh run --workers)")
+    ap.add_argument("--baseline", action="store_true",
+                    help="also measure one tank wagon alone (no locomotive, in this process) in the same run and "
+                         "print each train's wall time against it")
     args = ap.parse_args()
     sizes = [int(x) for x in args.scaling.split(",")] if args.scaling else [args.wagons]
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
@@ -113,6 +116,11 @@ def main() -> None:
     plan, model = build(sc)
     simulate(sc, plan=plan, model=model)  # untimed warm-up: loads the Numba kernels (here; workers load their own)
     first = None  # CPU per wagon of the first train length: the scaling's baseline in this run
+    alone = None
+    if args.baseline:  # one wagon alone: a one-wagon train is the single wagon, bit for bit
+        alone = measure(1, argparse.Namespace(**{**vars(args), "locomotive": False, "workers": 1}))
+        print(f"{'alone':>6} {alone['wall']:>9.2f} {alone['cpu']:>9.2f} {alone['wall'] / args.end:>9.3f} "
+              f"{alone['cpu'] / args.end:>8.3f}   (one tank wagon, no locomotive, in this process)", flush=True)
     for n in sizes:
         r = measure(n, args)
         first = first or r["cpu"] / n
@@ -120,7 +128,12 @@ def main() -> None:
         dist = f"{r['distance']:.6f}" if r["distance"] is not None else "-"
         print(f"{n:>6} {r['wall']:>9.2f} {r['cpu']:>9.2f} {r['wall'] / args.end:>9.3f} {r['cpu'] / args.end:>8.3f} "
               f"{r['wall'] / n:>12.3f} {r['cpu'] / n / first:>13.2f} {r['steps']:>7} {stop:>7} {dist:>14} "
-              f"{r['compression']:>14.4f} {r['build']:>7.2f}" + ("" if r["complete"] else "  (incomplete)"), flush=True)
+              f"{_num(r['compression']):>14} {r['build']:>7.2f}" + ("" if r["complete"] else "  (incomplete)")
+              + (f"  wall {r['wall'] / alone['wall']:.2f}x the wagon alone" if alone else ""), flush=True)
+
+
+def _num(x: float | None) -> str:
+    return "-" if x is None else f"{x:.4f}"
 
 
 if __name__ == "__main__":

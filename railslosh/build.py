@@ -122,6 +122,7 @@ def plan(scenario: Scenario) -> Plan:
         raise ScenarioError("slosh.model", scenario.slosh.model,
                             f"not available in this installation; available: {', '.join(sorted(models))}")
     run = scenario.run
+    whole_steps("run.end_time", run.end_time, run.exchange_step)  # the run ends on an exchange step
     n_out, n_ck, n_fields = output_every(scenario), checkpoint_every(scenario), fields_every(scenario)
     tank = build_tank(scenario.tank)
     rows, motion = None, None

@@ -12,7 +12,7 @@ import tomllib
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from .errors import ScenarioError
 from .input_checks import message, read_text, reject_bools
@@ -162,6 +162,11 @@ class BrakeConfig(BaseModel):
         return 1e-3 if self.kind == "torque" else 1e-5
 
 
+#: the largest |distance| of a track.profile point, m (10,000 km: beyond it the profile's
+#: interpolation would lose the metre and distances near 1e308 overflow)
+PROFILE_SPAN = 1.0e7
+
+
 class TrackConfig(BaseModel):
     """Track: gradient and running resistance (docs/model.md, "Gradient and running resistance")."""
 
@@ -172,6 +177,15 @@ class TrackConfig(BaseModel):
     resistance_b: float = Field(0.0, ge=0, description="Running resistance, linear term B, N s/m; >= 0.")
     resistance_c: float = Field(0.0, ge=0, description="Running resistance, quadratic (aerodynamic) term C, N s^2/m^2; >= 0.")
 
+    @field_validator("profile", mode="before")
+    @classmethod
+    def _numbers(cls, v: Any) -> Any:
+        """true / false are not distances or gradients (pydantic would read them as 1 / 0)."""
+        for i, p in enumerate(v if isinstance(v, list | tuple) else []):
+            if isinstance(p, list | tuple) and any(isinstance(x, bool) for x in p):
+                raise ValueError(f"track.profile[{i}] = {list(p)}: numbers only, [distance m, gradient per mille]")
+        return v
+
     @model_validator(mode="after")
     def _profile(self) -> TrackConfig:
         if self.profile is None:
@@ -181,9 +195,9 @@ class TrackConfig(BaseModel):
         if self.gradient != 0.0:
             raise ValueError(f"track.gradient = {self.gradient:g} and track.profile: give one of them")
         for i, (d, g) in enumerate(self.profile):
-            if not (math.isfinite(d) and math.isfinite(g) and -100.0 <= g <= 100.0):
-                raise ValueError(f"track.profile[{i}] = [{d:g}, {g:g}]: finite distance, m, and gradient "
-                                 "-100 .. 100 per mille allowed")
+            if not (math.isfinite(d) and abs(d) <= PROFILE_SPAN and math.isfinite(g) and -100.0 <= g <= 100.0):
+                raise ValueError(f"track.profile[{i}] = [{d:g}, {g:g}]: distance -{PROFILE_SPAN:g} .. {PROFILE_SPAN:g} m "
+                                 "and gradient -100 .. 100 per mille allowed")
             if i and d <= self.profile[i - 1][0]:
                 raise ValueError(f"track.profile[{i}] distance {d:g} m: distances must increase")
         return self

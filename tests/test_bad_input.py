@@ -59,6 +59,11 @@ BAD_SETTINGS = [
     ("brake.release_at=-1", "brake.release_at = -1", "greater than or equal to 0"),
     ("brake.wsp_slip=2", "brake.wsp_slip = 2", "less than 1"),
     ("track.profile=[[0, 0], [0, 5]]", "track.profile[1]", "distances must increase"),
+    # issue #28: silently wrong before
+    ("run.end_time=2.015", "run.end_time = 2.015", "whole multiple of run.exchange_step = 0.01"),
+    ("run.end_time=0.004", "run.end_time = 0.004", "whole multiple of run.exchange_step = 0.01"),
+    ("track.profile=[[true, 5.0]]", "track.profile[0] = [True, 5.0]", "numbers only"),
+    ("track.profile=[[-1e308, 5.0], [1e308, -5.0]]", "track.profile[0]", "distance -1e+07 .. 1e+07 m"),
 ]
 
 
