@@ -81,7 +81,10 @@ def _summary_table(summary: dict, written: list[Path] | None = None, out: Path |
     for k in TRAIN_TABLE_KEYS if summary.get("vehicles") else TABLE_KEYS:
         v = summary.get(k)
         unit = KEYS[k].unit if KEYS[k].unit != "1" else ""
-        tab.add_row(KEYS[k].label, f"{v:.6g}" if isinstance(v, float) else ("–" if v is None else str(v)), unit)
+        shown = f"{v:.6g}" if isinstance(v, float) else ("–" if v is None else str(v))
+        if unit == "m/s" and isinstance(v, float):  # speeds in both units
+            shown += f" ({3.6 * v:.1f} km/h)"
+        tab.add_row(KEYS[k].label, shown, unit)
     con = Console()
     con.print(tab)
     if out is not None and written:

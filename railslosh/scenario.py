@@ -8,11 +8,12 @@ allowed range.
 from __future__ import annotations
 
 import math
+import re
 import tomllib
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from .errors import ScenarioError
 from .input_checks import message, read_text, reject_bools
@@ -20,6 +21,24 @@ from .presets import DEFAULT_WAGON_PRESET, VEHICLE_PRESETS, apply_vehicle_preset
 
 # every section: unknown keys refused, NaN and infinity refused (input_checks.message names them)
 _CFG = ConfigDict(extra="forbid", validate_assignment=True, allow_inf_nan=False)
+
+#: the units a speed setting may also be given in, "<number> <unit>": m/s per unit
+SPEED_UNITS = {"m/s": 1.0, "km/h": 1.0 / 3.6}
+
+
+def _speed(v: Any) -> Any:
+    """A speed written with its unit ("100 km/h", "27.8 m/s") in m/s; a number is m/s already."""
+    if not isinstance(v, str):
+        return v
+    m = re.fullmatch(r"\s*([-+]?[0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)\s*(m/s|km/h)\s*", v)
+    if m is None:
+        raise ValueError(f"{v!r}: a speed is a number (m/s) or a string with its unit, e.g. \"100 km/h\" or "
+                         "\"27.78 m/s\"")
+    return float(m.group(1)) * SPEED_UNITS[m.group(2)]
+
+
+#: a speed setting, m/s: a number, or a string with its unit (``SPEED_UNITS``), stored in m/s
+Speed = Annotated[float, BeforeValidator(_speed)]
 
 
 class WagonConfig(BaseModel):
@@ -122,7 +141,7 @@ class BrakeConfig(BaseModel):
     wsp_reapply_slip: float = Field(0.05, gt=0, lt=1, description="wsp: slip below which the cylinder is refilled (between it and wsp_slip the pressure is held), dimensionless; 0 < s < wsp_slip.")
     wsp_dump_time: float = Field(0.2, gt=0, le=10, description="wsp: time constant of the dump valve's exhaust, s; 0 < t <= 10.")
     wsp_reapply_time: float = Field(1.0, gt=0, le=30, description="wsp: time constant of the refill after a dump, s; 0 < t <= 30.")
-    wsp_min_speed: float = Field(1.4, ge=0, le=20, description="wsp: wagon speed below which the wheel-slide protection is inactive (the brake fills, so the wagon stops and is held), m/s; 0 .. 20 (1.4: 5 km/h).")
+    wsp_min_speed: Speed = Field(1.4, ge=0, le=20, description="wsp: wagon speed below which the wheel-slide protection is inactive (the brake fills, so the wagon stops and is held), m/s, or a string with its unit (\"5 km/h\"); 0 .. 20 (1.4: 5 km/h).")
     position: Literal["P", "G"] = Field("P", description="kind 'pneumatic': brake position, P (passenger / fast freight) or G (goods), choosing fill_time_P or fill_time_G.")
     fill_time_P: float = Field(4.0, gt=0, le=120, description="Time from application to 95 % of the final cylinder pressure in position P, s; 0 < t <= 120 (UIC 540: 3 .. 5 s).")
     fill_time_G: float = Field(24.0, gt=0, le=120, description="Time from application to 95 % of the final cylinder pressure in position G, s; 0 < t <= 120 (UIC 540: 18 .. 30 s).")
@@ -146,6 +165,9 @@ class BrakeConfig(BaseModel):
     def _friction(self) -> BrakeConfig:
         if self.kind == "pneumatic" and self.friction == "constant" and self.friction_coefficient is None:
             raise ValueError("brake.friction = 'constant' needs brake.friction_coefficient (0 < mu <= 1)")
+        if self.wsp and self.kind == "torque":
+            raise ValueError("brake.wsp = true needs brake.kind = 'pneumatic': wheel-slide protection works on the "
+                             "brake cylinder, which the torque law does not have")
         if self.wsp and self.wsp_reapply_slip >= self.wsp_slip:
             raise ValueError(f"brake.wsp_reapply_slip = {self.wsp_reapply_slip:g} must be below brake.wsp_slip "
                              f"({self.wsp_slip:g})")
@@ -275,13 +297,13 @@ class RunConfig(BaseModel):
 
     model_config = _CFG
     mode: Literal["coupled", "prescribed"] = Field("coupled", description="'coupled': wagon and liquid together; 'prescribed': the liquid alone under a given tank motion ([motion]).")
-    initial_speed: float = Field(5.0, ge=0, le=100, description="Initial forward speed, m/s; 0 .. 100 (the paper: 5).")
+    initial_speed: Speed = Field(5.0, ge=0, le=100, description="Initial forward speed, m/s, or a string with its unit (\"100 km/h\", \"27.78 m/s\"; stored in m/s); 0 .. 100 (the paper: 5). Above 200 km/h the summary warns.")
     end_time: float = Field(80.0, gt=0, le=36000, description="Simulated time, s; 0 < end_time <= 36000 (the paper: 80).")
     exchange_step: float = Field(0.01, gt=0, le=1, description="Coupling (and output) interval, s; 0 < exchange_step <= 1 (the paper: 0.01).")
     integrator: Literal["radau", "ros23", "rk4"] = Field("ros23", description="Wagon integrator: 'ros23' (default: L-stable Rosenbrock 2(3), MATLAB's ode23s, with a fused Numba step; the model is stiff), 'radau' (Radau IIA order 5, scipy), or 'rk4' (the paper's classical Runge-Kutta, automatically sub-stepped to its stability limit; slow at standstill, where the creep time constant falls to ~1e-6 s).")
     rtol: float = Field(1e-6, gt=0, lt=1, description="Relative tolerance of the adaptive wagon integrators, dimensionless; 0 < rtol < 1.")
     atol: float = Field(1e-9, gt=0, lt=1, description="Absolute tolerance of the adaptive wagon integrators (in state units: m, rad, m/s, rad/s); 0 < atol < 1.")
-    stop_speed: float = Field(1e-3, gt=0, le=1, description="Speed below which the wagon counts as stopped, m/s; 0 < stop_speed <= 1 (1 mm/s).")
+    stop_speed: Speed = Field(1e-3, gt=0, le=1, description="Speed below which the wagon counts as stopped, m/s, or a string with its unit; 0 < stop_speed <= 1 (1 mm/s).")
     gravity: float = Field(9.81, gt=0, le=30, description="Gravitational acceleration, m/s^2; 0 < g <= 30.")
 
 
@@ -290,7 +312,7 @@ class MotionConfig(BaseModel):
 
     model_config = _CFG
     kind: Literal["braking", "table"] = Field("braking", description="'braking': a(t) = -deceleration (1 - exp(-t / ramp_time)) until the speed reaches zero, then 0; 'table': a CSV file of tank-frame accelerations and angular rates.")
-    initial_speed: float = Field(5.0, ge=0, le=100, description="Speed at t = 0, m/s; 0 .. 100. 'braking': the speed the motion brakes from; 'table': the speed the table's ax is integrated from (the speed and position outputs only; the liquid sees accelerations).")
+    initial_speed: Speed = Field(5.0, ge=0, le=100, description="Speed at t = 0, m/s, or a string with its unit (\"100 km/h\"); 0 .. 100. 'braking': the speed the motion brakes from; 'table': the speed the table's ax is integrated from (the speed and position outputs only; the liquid sees accelerations).")
     deceleration: float = Field(0.6, ge=0, le=30, description="Final deceleration of the braking motion, m/s^2; 0 .. 30.")
     ramp_time: float = Field(1.0, gt=0, le=100, description="Time constant of the deceleration build-up, s; 0 < ramp_time <= 100.")
     file: str | None = Field(None, description="'table' only: CSV with a header naming 'time' first and any of 'ax, ay, az, wx, wy, wz, alphax, alphay, alphaz' (s, m/s^2, rad/s, rad/s^2; tank frame, z down; a column left out is 0), linearly interpolated; relative paths are relative to the working directory. (ax, ay, az) = (0, 0, g) - g_eff: the acceleration of the tank origin with gravity held at (0, 0, g) in the tank frame, i.e. a_O + ((0, 0, g) - g_b) for a tilted tank, (0, 0, 0) at rest (motion.accelerometer = true: an accelerometer's reading instead); the rates do not turn gravity (docs/conventions.md, Motion tables). Bounds: |a| <= 1000 m/s^2, |w| <= 100 rad/s, |alpha| <= 1000 rad/s^2; g_eff at t = 0 within g/2 of (0, 0, g). output.motion_table writes one from a run.")
@@ -367,6 +389,21 @@ class TrainCouplingConfig(BaseModel):
     slack: float = Field(0.0, ge=0, le=0.5, description="Total free play of the coupling, m; 0 .. 0.5 (kind 'screw': the gap of a loose coupling; 'knuckle': typically 0.025).")
     buffer_category: Literal["A", "B", "C"] = Field("A", description="kind 'screw': EN 15551 buffer category (105 mm stroke; 30, 50, 70 kJ per buffer).")
     pretension: float = Field(0.0, ge=0, le=1.0e6, description="kind 'screw': screw-coupling pretension, N; 0 .. 1e6 (needs slack = 0).")
+
+    @model_validator(mode="after")
+    def _kind(self) -> TrainCouplingConfig:
+        """A setting of another kind is refused when it differs from its default (it would be
+        ignored); a pretension with a loose coupling is refused here, not at build time."""
+        own = {"stiffness": "linear", "buffer_category": "screw", "pretension": "screw"}
+        for key, kind in own.items():
+            value = getattr(self, key)
+            if kind != self.kind and value != type(self).model_fields[key].default:
+                raise ValueError(f"train.coupling.{key} = {value!r} applies to kind '{kind}' only; this coupling "
+                                 f"is kind '{self.kind}': remove it")
+        if self.kind == "screw" and self.pretension > 0 and self.slack > 0:
+            raise ValueError(f"train.coupling.pretension = {self.pretension:g} N needs slack = 0: a loose screw "
+                             f"coupling (slack = {self.slack:g} m) has no pretension")
+        return self
 
 
 class TrainConfig(BaseModel):

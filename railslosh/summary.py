@@ -34,6 +34,8 @@ SUMMARY: tuple[Key, ...] = (
     Key("fill", "fill", "1", "float", "liquid volume as a fraction of the tank volume"),
     Key("liquid_mass_kg", "liquid mass", "kg", "float", "mass of the liquid"),
     Key("total_mass_kg", "total mass", "kg", "float", "wagon plus liquid (prescribed run: the liquid)"),
+    Key("initial_speed_m_s", "initial speed", "m/s", "float",
+        "the speed at t = 0 (run.initial_speed; the terminal also gives it in km/h)"),
     Key("complete", "complete", "", "bool", "the run reached run.end_time without error or interruption"),
     Key("stopped", "stopped", "", "bool", "the speed fell below run.stop_speed during the run"),
     Key("stopping_time_s", "stopping time", "s", "float", "time at which the speed first fell below run.stop_speed"),
@@ -102,7 +104,7 @@ MIN_BRAKING_SAMPLES = 10
 KEYS: dict[str, Key] = {k.key: k for k in SUMMARY}
 
 #: the CLI's summary table and the sweep tables show these, in this order
-TABLE_KEYS = ("slosh_model", "complete", "stopping_distance_m", "stopping_time_s", "max_deceleration_m_s2",
+TABLE_KEYS = ("slosh_model", "complete", "initial_speed_m_s", "stopping_distance_m", "stopping_time_s", "max_deceleration_m_s2",
               "mean_deceleration_m_s2", "distance_deceleration_m_s2", "braked_weight_percentage",
               "max_abs_slosh_force_x_N", "max_abs_slosh_moment_y_Nm", "max_abs_carbody_pitch_rad",
               "max_wheel_unloading_ratio", "max_surface_rise_ratio", "wall_time_s")
@@ -110,7 +112,7 @@ TABLE_KEYS = ("slosh_model", "complete", "stopping_distance_m", "stopping_time_s
 
 #: the terminal's summary table of a train (``vehicles`` in the summary): the in-train forces
 #: and where they are instead of the single wagon's slosh loads and pitch
-TRAIN_TABLE_KEYS = ("slosh_model", "complete", "train_stopping_distance_m", "train_stopping_time_s",
+TRAIN_TABLE_KEYS = ("slosh_model", "complete", "initial_speed_m_s", "train_stopping_distance_m", "train_stopping_time_s",
                     "max_deceleration_m_s2", "distance_deceleration_m_s2", "braked_weight_percentage",
                     "max_coupler_compression_N", "max_coupler_compression_coupling", "max_coupler_compression_time_s",
                     "max_coupler_tension_N", "max_coupler_tension_coupling", "max_wheel_unloading_ratio",
@@ -182,6 +184,7 @@ def summarize(case: dict, arrays: dict, info: dict, events: dict, diagnostics: d
     out = {
         "slosh_model": case["slosh_model"], "mode": case["mode"], "dof_count": int(info["dof_count"]),
         "fill": float(case["fill"]), "liquid_mass_kg": info["liquid_mass_kg"], "total_mass_kg": info["total_mass_kg"],
+        "initial_speed_m_s": None if v0 is None else float(v0),
         "complete": bool(status["complete"]), "stopped": stopped,
         "stopping_time_s": float(t_stop) if stopped else None,
         "stopping_distance_m": float(events["stop_distance"]) if stopped else None,

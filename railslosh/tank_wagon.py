@@ -63,7 +63,8 @@ class TankWagon:
         w = WagonModel(params, contact, brake, g, Cargo(fr.mass, fr.centroid, fr.inertia), track=track,
                        added_mass=self.A)
         if not in_wagon:
-            w = WagonModel(params, contact, brake, g, None, creep_coefficient=w.f_creep, track=track)
+            w = WagonModel(params, contact, brake, g, None, creep_coefficient=w.f_creep, track=track,
+                           load_mass=w.total_mass)  # the brake's load-dependent pressure of the laden wagon
         self.w = w
         self.ext = cpl.generalized_from_tank_loads(*self._exchanged(self.loads, rest), params.pivot_z, None,
                                                    params.bogie_arm)

@@ -125,3 +125,20 @@ def test_version(capsys):
     assert exc.value.code == 0 and capsys.readouterr().out.strip() == f"railslosh {__version__}"
     p = subprocess.run([sys.executable, "-m", "railslosh.cli", "--version"], capture_output=True, text=True)
     assert p.returncode == 0 and p.stdout.strip() == f"railslosh {__version__}"
+
+
+@pytest.mark.parametrize("sets, words", [
+    (["brake.wsp=true"], ("brake.wsp = true needs brake.kind = 'pneumatic'",)),
+    (["train.coupling.kind=screw", "train.coupling.stiffness=1e6"],
+     ("train.coupling.stiffness = 1000000.0 applies to kind 'linear' only", "kind 'screw'")),
+    (["train.coupling.pretension=2e4"], ("train.coupling.pretension = 20000.0 applies to kind 'screw' only",)),
+    (["train.coupling.kind=screw", "train.coupling.pretension=2e4", "train.coupling.slack=0.01"],
+     ("train.coupling.pretension = 20000 N needs slack = 0",)),
+])
+def test_a_setting_of_another_kind_is_refused(tmp_path, capsys, sets, words):
+    """Issue #28: keys the chosen kind ignores (wsp with the torque brake, a pretension on a
+    linear coupling) were ignored without a word; a pretension with a loose coupling was found
+    only at build time under another name."""
+    args = [a for s in sets for a in ("--set", s)]
+    one_line(capsys, _run(tmp_path, EXAMPLE, *args), *words)
+    assert not (tmp_path / "never").exists()

@@ -87,7 +87,7 @@ class WagonModel:
 
     def __init__(self, wagon, contact_cfg, brake_cfg, gravity: float, cargo: Cargo | None = None,
                  creep_coefficient: float | None = None, track=None,
-                 added_mass: np.ndarray | None = None) -> None:
+                 added_mass: np.ndarray | None = None, load_mass: float | None = None) -> None:
         self.p, self.cc, self.bc, self.g = wagon, contact_cfg, brake_cfg, gravity
         self.track = track
         self.grade = 0.0 if track is None else track.angle  # rad, positive uphill
@@ -119,7 +119,10 @@ class WagonModel:
         self.polach = (contact.PolachParameters.from_contact(contact_cfg) if self.creep_law == "polach"
                        else contact.PolachParameters())
         self.omega0 = brake_cfg.omega0
-        self.brake_params = brake.brake_parameters(brake_cfg, p, self.total_mass, self.tare_mass)
+        # load_mass: the laden mass the load-dependent brake sees where the cargo is not in the
+        # model (the naive scheme's wagon without its liquid); default the model's own
+        self.brake_params = brake.brake_parameters(brake_cfg, p, self.total_mass if load_mass is None else load_mass,
+                                                   self.tare_mass)
         self.wsp = None if not getattr(brake_cfg, "wsp", False) else wsp.WheelSlideProtection(
             brake_cfg.wsp_slip, brake_cfg.wsp_reapply_slip, brake_cfg.wsp_dump_time, brake_cfg.wsp_reapply_time,
             brake_cfg.wsp_min_speed)
