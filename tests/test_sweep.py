@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 from conftest import SWEEP_BASE as BASE
-from conftest import InlineExecutor
+from conftest import InlineExecutor, one_line
 
 from railslosh import simulation
 from railslosh.cli import main
@@ -311,3 +311,27 @@ def test_train_sweep_tables_show_the_in_train_forces(tmp_path):
         assert int(r["max_coupler_compression_coupling"]) in (1, 2)
         assert "max_abs_slosh_force_x_N" not in r
     assert "max coupler compression" in (tmp_path / "out" / "sweep.md").read_text()
+
+
+def test_a_key_swept_twice_is_refused(tmp_path, capsys):
+    """Issue #28: "liquid.fill" and [sweep.liquid] fill in one study dropped the first list."""
+    st = tmp_path / "s.toml"
+    st.write_text(f'base = "{ROOT / "examples/paper.toml"}"\n[sweep]\n"liquid.fill" = [0.3, 0.5]\n'
+                  "[sweep.liquid]\nfill = [0.7]\n")
+    one_line(capsys, main(["sweep", str(st), "--dry-run"]), "sweep.liquid.fill = [0.7]", "given twice",
+             "[0.3, 0.5]")
+
+
+def test_a_swept_key_every_wagon_overrides_is_refused(tmp_path, capsys):
+    """Issue #28: every tank wagon's own fill hid the swept liquid.fill, and a fill map labelled
+    three identical 90 % runs as 20, 50 and 80 %."""
+    st = tmp_path / "s.toml"
+    st.write_text(f'base = "{ROOT / "examples/paper.toml"}"\n[scenario.slosh]\nmodel = "mechanical"\n'
+                  '[scenario.train]\nvehicles = [{kind = "tank_wagon", count = 2, fill = 0.9}]\n'
+                  '[sweep]\n"liquid.fill" = [0.2, 0.5, 0.8]\n')
+    one_line(capsys, main(["sweep", str(st), "--dry-run"]), "liquid.fill = 0.2", "changes nothing",
+             "train.vehicles[0].fill = 0.9")
+    # one wagon with its own fill in a train of others is a train, not a hidden key
+    st.write_text(st.read_text().replace('vehicles = [{kind = "tank_wagon", count = 2, fill = 0.9}]',
+                                         'vehicles = [{kind = "tank_wagon", fill = 0.9}, {kind = "tank_wagon"}]'))
+    assert main(["sweep", str(st), "--dry-run"]) == 0

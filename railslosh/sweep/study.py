@@ -106,6 +106,38 @@ def _check_runnable(sc: Scenario, where: str) -> None:
         raise ScenarioError(f"{where}: {exc.key}", exc.value, exc.allowed) from None
 
 
+def _flat_sweep(sweep: dict, prefix: str = "") -> dict[str, Any]:
+    """``flatten`` of the [sweep] table that refuses a key given twice ("liquid.fill" and
+    [sweep.liquid] fill), which would silently drop one of the lists."""
+    out: dict[str, Any] = {}
+    for k, v in sweep.items():
+        items = _flat_sweep(v, f"{prefix}{k}.").items() if isinstance(v, dict) else [(f"{prefix}{k}", v)]
+        for key, value in items:
+            if key in out:
+                raise ScenarioError(f"sweep.{key}", value, f"given twice (also {out[key]!r}): give each key once")
+            out[key] = value
+    return out
+
+
+#: scenario keys a tank-wagon entry of a train can override with its own value
+_VEHICLE_OVERRIDES = {"liquid.fill": "fill", "liquid.density": "density", "liquid.viscosity": "viscosity",
+                      "slosh.model": "slosh_model"}
+
+
+def _check_not_hidden(sc: Scenario, overrides: dict, where: str) -> None:
+    """A case's key that every tank wagon of its train overrides would change nothing (a fill
+    map would label identical runs with different fills): refused, naming the entry."""
+    if sc.train.vehicles is None:
+        return
+    wagons = [(i, v) for i, v in enumerate(sc.train.vehicles) if v.kind == "tank_wagon"]
+    for key, field in _VEHICLE_OVERRIDES.items():
+        if key in overrides and wagons and all(getattr(v, field) is not None for _, v in wagons):
+            i, v = wagons[0]
+            raise ScenarioError(f"{where}: {key}", overrides[key],
+                                f"changes nothing: train.vehicles[{i}].{field} = {getattr(v, field)!r} (and every "
+                                f"tank wagon's {field}) overrides it; remove the vehicles' {field} to sweep it")
+
+
 def study_from_dict(raw: dict, path: Path, overrides: list[str] | None = None) -> Study:
     """Resolve and validate a study (``raw``: the parsed study TOML, ``path``: its file)."""
     for k in raw:
@@ -125,7 +157,7 @@ def study_from_dict(raw: dict, path: Path, overrides: list[str] | None = None) -
     sweep = raw.get("sweep", {})
     if not isinstance(sweep, dict):
         raise ScenarioError("sweep", sweep, 'expected a table of lists, e.g. "liquid.fill" = [0.3, 0.5]')
-    grid = flatten(sweep)
+    grid = _flat_sweep(sweep)
     for k, v in grid.items():
         if not isinstance(v, list) or not v:
             raise ScenarioError(f"sweep.{k}", v, "expected a non-empty list of values")
@@ -156,6 +188,7 @@ def study_from_dict(raw: dict, path: Path, overrides: list[str] | None = None) -
         except ScenarioError as exc:
             raise ScenarioError(f"{where}: {exc.key}", exc.value, exc.allowed) from None
         _check_runnable(sc, where)
+        _check_not_hidden(sc, ov, where)
         cases.append(Case(name, kind, ov, sc))
     return Study(path, _study_name(raw, path), grid, cases, str(raw.get("description", "")))
 
