@@ -25,7 +25,7 @@ from .slosh.base import Loads, SloshModel, TankMotion, TankState, rigid_loads
 from .tank_wagon import TankWagon
 from .wagon import layout as L
 from .wagon.brake import cylinder_pressure_at
-from .wagon.model import steepest_gradient
+from .wagon.track import Track
 
 N = L.N_DOF
 
@@ -215,7 +215,7 @@ class CoupledModel(CarriesLiquid):
                "total_mass_kg": float(self.wagon.total_mass), "initial_speed_m_s": self.run.initial_speed,
                "initial_wheel_loads_N": self.wagon.wheel_loads(self.q_eq), "wagon_steps": self.side.stepper.steps,
                "stop_speed_m_s": self.run.stop_speed}
-        gradient = steepest_gradient(self.track)  # a profile: its steepest point
+        gradient = Track.of(self.track).steepest()  # a profile: its steepest point
         out["brake"] = holding(self.wagon, self.contact.friction_coefficient, gradient, math.atan(gradient / 1000.0))
         return out
 

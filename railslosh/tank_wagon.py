@@ -20,7 +20,6 @@ load exchanged.
 from __future__ import annotations
 
 import copy
-import math
 
 import numpy as np
 
@@ -28,7 +27,8 @@ from . import coupling as cpl
 from .integrators import Event, Stepper
 from .slosh.base import Loads, SloshModel, TankMotion, TankState
 from .wagon import layout as L
-from .wagon.model import Cargo, WagonModel, gradient_profile
+from .wagon.model import Cargo, WagonModel
+from .wagon.track import Track
 
 N = L.N_DOF
 
@@ -50,10 +50,8 @@ class TankWagon:
         g = self.g = run.gravity
         self.exchanging = slosh.exchanges or run.scheme == "naive"
         in_wagon = run.scheme == "remainder" or not self.exchanging
-        self.grade = 0.0 if track is None else track.angle
-        prof = gradient_profile(track)
-        if prof.shape[1]:  # a profile: the gradient where the wagon starts
-            self.grade = math.atan(float(np.interp(0.0, prof[0], prof[1])) / 1000.0)
+        track = Track.of(track)
+        self.grade = track.angle_at(0.0)  # the gradient where the wagon starts
         rest = TankState(cpl.gravity_vector(g, self.grade), np.zeros(3), np.zeros(3))  # level with the world
         self.loads = slosh.initialize(rest, 0.0)
         S = slosh.instantaneous_response(rest) if in_wagon and self.exchanging else None

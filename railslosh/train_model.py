@@ -39,7 +39,7 @@ from .wagon import brake as brk
 from .wagon import braked_weight as bw
 from .wagon import contact, kernels
 from .wagon import layout as L
-from .wagon.model import gradient_profile, steepest_gradient
+from .wagon.track import Track
 
 N = L.N_DOF
 __all__ = ["RigidUnit", "TankWagonUnit", "TrainModel"]  # the units live in train_wagon
@@ -67,8 +67,8 @@ class TrainModel(TrainJacobian, TrainCoupling):
         self._lambda: float | None = None
         self.n = len(units)
         self.contact = contact
-        self.grade = 0.0 if track is None else track.angle
-        self.profile = gradient_profile(track)  # (2, K): distance from the front vehicle's start, m; per mille
+        self.track_model = Track.of(track)  # distances from the front vehicle's start
+        self.grade, self.profile = self.track_model.angle, self.track_model.profile
         # each vehicle's start behind the front vehicle's (centre to centre), m
         self.start_offset = np.concatenate(([0.0], np.cumsum([0.5 * (a.length + b.length)
                                                               for a, b in zip(units[:-1], units[1:], strict=True)])))
@@ -236,9 +236,7 @@ class TrainModel(TrainJacobian, TrainCoupling):
     def angles(self, x: np.ndarray) -> np.ndarray:
         """Gradient angle (rad, positive uphill) at track positions x (m from the front
         vehicle's start; the constant gradient's without a profile)."""
-        if not self.profile.shape[1]:
-            return np.full(np.shape(x), self.grade)
-        return np.arctan(np.interp(x, self.profile[0], self.profile[1]) / 1000.0)
+        return self.track_model.angles(x)
 
     def _rigid_forces(self, t: float, i: int, v: float, x: float = 0.0) -> tuple[float, float]:
         """Brake + gravity force on rigid vehicle i at track position x (m; its own start is at
@@ -460,7 +458,7 @@ class TrainModel(TrainJacobian, TrainCoupling):
         weight, against the steepest gradient of the track (the profile's, if any)."""
         from .wagon.outputs import holding_force
 
-        gradient = steepest_gradient(self.track)
+        gradient = self.track_model.steepest()
         angle = math.atan(gradient / 1000.0)
         mu = self.contact.friction_coefficient
         ws = [self.wagons[i].w for i in self.iw]

@@ -14,6 +14,7 @@ from .slosh.base import SloshModel, TankState
 from .tank_wagon import TankWagon
 from .wagon import kernels
 from .wagon import layout as L
+from .wagon.track import Track
 
 N = L.N_DOF
 
@@ -52,14 +53,6 @@ class RigidUnit:
         return self.mass * (1.0 + self.rotating_mass_fraction)
 
 
-def shifted_track(track, offset: float):
-    """``track`` with its gradient profile (distances from the train front's start) seen from a
-    vehicle that starts ``offset`` m behind it: distances + offset (the same track)."""
-    if track is None or not getattr(track, "profile", None) or offset == 0.0:
-        return track
-    return track.model_copy(update={"profile": [(d + offset, g) for d, g in track.profile]})
-
-
 @njit(cache=True)
 def _rhs_all(t, Y, G, B, PF, QG, KT, CC, MI, EXT, DEXT, zw, phw, bw, thb):
     """``kernels.rhs`` of every wagon (row i of Y: wagon i's state) in one call, with the net
@@ -92,7 +85,7 @@ class _Wagon(TankWagon):
     def __init__(self, unit: TankWagonUnit, contact, run: RunSettings, track, buffer_z: float,
                  offset: float = 0.0) -> None:
         super().__init__(unit.wagon, contact, unit.brake, unit.slosh, run, unit.tank_length,
-                         shifted_track(track, offset), unit.label)
+                         Track.of(track).shifted(offset), unit.label)
         self.unit, p = unit, unit.wagon
         a = np.zeros(N)
         a[L.X], a[L.THC], a[L.THETA_B] = 1.0, buffer_z - p.pivot_z, -0.5 * p.bogie_arm

@@ -23,29 +23,13 @@ within each bogie, to its leading wheelset. Gravity is tilted by the gradient an
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from . import brake, contact, kernels, rosenbrock, suspension, wsp
 from . import layout as L
-
-
-def gradient_profile(track) -> np.ndarray:
-    """The track's gradient profile as (2, K) (distance from the start, m; gradient, per mille);
-    (2, 0) for a constant gradient or no track."""
-    prof = getattr(track, "profile", None)
-    if not prof:
-        return np.zeros((2, 0))
-    return np.ascontiguousarray(np.asarray(prof, float).T)
-
-
-def steepest_gradient(track) -> float:
-    """The track's constant gradient, or the steepest point of its profile (per mille; 0: no track)."""
-    if prof := getattr(track, "profile", None):
-        return float(max((g for _, g in prof), key=abs))
-    return 0.0 if track is None else float(track.gradient)
+from .track import Track
 
 
 @dataclass(frozen=True)
@@ -89,14 +73,14 @@ class WagonModel:
                  creep_coefficient: float | None = None, track=None,
                  added_mass: np.ndarray | None = None, load_mass: float | None = None) -> None:
         self.p, self.cc, self.bc, self.g = wagon, contact_cfg, brake_cfg, gravity
-        self.track = track
-        self.grade = 0.0 if track is None else track.angle  # rad, positive uphill
+        self.track = track = Track.of(track)
+        self.grade = track.angle  # rad, positive uphill
         self.g_track = np.array([-gravity * np.sin(self.grade), 0.0, gravity * np.cos(self.grade)])
         self.cargo = cargo or Cargo(0.0, np.zeros(3), np.zeros((3, 3)))
         p = wagon
         self.K, self.C = suspension.matrices(p)
-        self.profile = gradient_profile(track)  # (2, K): distance m, gradient per mille; K = 0: constant
-        if self.profile.shape[1]:  # the start's gradient for the equilibrium, the pendulum term and the liquid
+        self.profile = track.profile  # (2, K): distance m, gradient per mille; K = 0: constant
+        if track.has_profile:  # the start's gradient for the equilibrium, the pendulum term and the liquid
             self.grade = self.angle_at(0.0)
             self.g_track = np.array([-gravity * np.sin(self.grade), 0.0, gravity * np.cos(self.grade)])
         self.M, self.Qg, self.Kg = self._mass_and_gravity()
@@ -235,9 +219,7 @@ class WagonModel:
 
     def angle_at(self, x: float) -> float:
         """Gradient angle (rad, positive uphill) at the wagon's position x (m from its start)."""
-        if not self.profile.shape[1]:
-            return self.grade
-        return math.atan(float(np.interp(x, self.profile[0], self.profile[1])) / 1000.0)
+        return self.track.angle_at(x)
 
     def wsp_update(self, t: float, y: np.ndarray) -> None:
         """Sample the wheel-slide protection at t on the state y (no WSP: nothing)."""
@@ -280,8 +262,7 @@ class WagonModel:
     def _pf_build(self) -> np.ndarray:
         p, cc = self.p, self.cc
         et0, et1 = (0.0, 0.0) if self._ramp is None else self._ramp[:2]
-        tr = self.track
-        res = (0.0, 0.0, 0.0) if tr is None else (tr.resistance_a, tr.resistance_b, tr.resistance_c)
+        res = self.track.resistance
         return np.concatenate([[p.l_p, p.C_H, p.r_w, self.f_creep, cc.creep_regularization_speed,
                                 cc.friction_coefficient, self.omega0], self.brake_params,
                                [et0, et1, float(contact.LAW_IDS[self.creep_law]), *res, cc.damping],
