@@ -22,6 +22,7 @@ import math
 import numpy as np
 from numba import njit
 
+from .slosh.base import mat_vec3
 from .wagon import layout as L
 
 N = L.N_DOF
@@ -43,11 +44,7 @@ def rotation(th, ph):
 @njit(cache=True)
 def to_track(th, ph, f):
     """R f (3,): a tank-frame vector in track axes at the car-body pitch th and roll ph, rad."""
-    R = rotation(th, ph)
-    out = np.empty(3)
-    for i in range(3):
-        out[i] = R[i, 0] * f[0] + R[i, 1] * f[1] + R[i, 2] * f[2]
-    return out
+    return mat_vec3(rotation(th, ph), f)
 
 
 @njit(cache=True)
