@@ -176,18 +176,26 @@ def cmd_run(args) -> int:
         from .train_dask import connect
 
         connect(args.scheduler).close()
-    if restart is None:
-        _compile_notice(sc, args.quiet)
+    compiling = restart is None and _compile_notice(sc, args.quiet)
     if StopRequest.requested:
         raise KeyboardInterrupt
     with od:
+        from .build import build_model
+
+        t0 = time.perf_counter()  # the set-up (and the kernels' compilation) before the progress bar
+        model = build_model(plan, args.workers, args.scheduler)
+        setup = time.perf_counter() - t0
+        if compiling:
+            print(f"railslosh: model built, kernels ready in {setup:.0f} s", file=sys.stderr, flush=True)
         cb, prog = _progress(sc.run.end_time, args.quiet)
         try:
             res = simulate(sc, callbacks=[cb] if cb else None, fields_dir=out / "fields", checkpoint_dir=out,
-                           restart=restart, plan=plan, workers=args.workers, scheduler=args.scheduler)
+                           restart=restart, plan=plan, model=model, setup_time=setup)
         finally:
             if prog is not None:
                 prog.stop()
+            if callable(getattr(model, "close", None)):
+                model.close()
         written = write_run(res, out, figures=sc.output.figures)
     from .io.checkpoint import FILENAME
 

@@ -173,7 +173,7 @@ class Result:
 def simulate(scenario, callbacks: list[Callback] | None = None, wall_time_limit: float | None = None,
              fields_dir: Path | None = None, checkpoint_dir: Path | None = None,
              restart: Checkpoint | None = None, model: Model | None = None, plan: Plan | None = None,
-             workers: int = 1, scheduler: str | None = None) -> Result:
+             workers: int = 1, scheduler: str | None = None, setup_time: float | None = None) -> Result:
     """Run a scenario in memory and return its Result (``.summary``, ``.timeseries``).
 
     ``fields_dir``: where the CFD fields go at ``output.fields_interval`` (VTK, ``io/fields.py``).
@@ -196,16 +196,19 @@ def simulate(scenario, callbacks: list[Callback] | None = None, wall_time_limit:
     if restart is not None:
         check_restart(scenario, restart)
     own = model is None
+    t0 = time.perf_counter()
     model = build_model(plan, workers, scheduler) if own else model
+    setup_time = time.perf_counter() - t0 if own else setup_time
     try:
-        return _simulate(scenario, plan, model, callbacks, wall_time_limit, fields_dir, checkpoint_dir, restart)
+        return _simulate(scenario, plan, model, callbacks, wall_time_limit, fields_dir, checkpoint_dir, restart,
+                         setup_time)
     finally:
         if own and callable(getattr(model, "close", None)):
             model.close()
 
 
 def _simulate(scenario, plan: Plan, model: Model, callbacks, wall_time_limit, fields_dir, checkpoint_dir,
-              restart) -> Result:
+              restart, setup_time: float | None = None) -> Result:
     """``simulate``'s run of a built model."""
     from .io.checkpoint import CheckpointWriter
 
@@ -235,10 +238,10 @@ def _simulate(scenario, plan: Plan, model: Model, callbacks, wall_time_limit, fi
         writer.final(sim)
     if rec.record.last_iteration() is None or rec.record.last_iteration() < sim.iteration:
         rec(sim)
-    return result_of(plan, model, rec.record, sim)
+    return result_of(plan, model, rec.record, sim, setup_time)
 
 
-def result_of(plan: Plan, model: Model, record: Record, sim: Simulation) -> Result:
+def result_of(plan: Plan, model: Model, record: Record, sim: Simulation, setup_time: float | None = None) -> Result:
     """The summary and time series of a run from its record (names only, no state vectors)."""
     from .io.timeseries import run_attrs, to_dataset
     from .scenario import to_toml
@@ -247,7 +250,7 @@ def result_of(plan: Plan, model: Model, record: Record, sim: Simulation) -> Resu
     arrays = record.arrays()
     arrays["time"] = arrays["iteration"] * plan.dt
     status = {"complete": sim.complete, "wall_time_s": sim.wall_time, "error": sim.error,
-              "interrupted": sim.interrupted}
+              "interrupted": sim.interrupted, "setup_time_s": setup_time}
     summary = summarize(plan.case, arrays, model.info(), model.events(), model.diagnostics(), status)
     extra = getattr(model, "extra_outputs", None)
     attrs = run_attrs(to_toml(plan.scenario, comments=False), plan.scenario.slosh.model, summary)

@@ -59,7 +59,10 @@ SUMMARY: tuple[Key, ...] = (
     Key("max_wheel_unloading_ratio", "max wheel unloading", "1", "float",
         "largest (P0 - P) / P0 over wheels and samples, P0 the static wheel load"),
     Key("end_time_s", "end time", "s", "float", "simulated time of the last sample"),
-    Key("wall_time_s", "wall time", "s", "float", "wall-clock time of the run (earlier parts of a restarted run included)"),
+    Key("wall_time_s", "wall time", "s", "float", "wall-clock time of the time loop (earlier parts of a restarted run included; the model's set-up not)"),
+    Key("setup_time_s", "set-up time", "s", "float",
+        "wall-clock time to build the model: the tank, the slosh model's set-up (modal analysis, CFD grid) and the "
+        "wagon kernels' compilation, or their loading from the cache (the CFD's kernels compile in its first step)"),
     Key("wagon_steps", "wagon integrator steps", "", "int", "steps of the wagon integrator (rejected coupling iterates included)"),
     Key("railslosh_version", "railslosh version", "", "str", "the version that wrote the summary"),
     Key("error", "error", "", "str", "present when the run stopped on numerical trouble: what, when, what to change"),
@@ -107,7 +110,7 @@ KEYS: dict[str, Key] = {k.key: k for k in SUMMARY}
 TABLE_KEYS = ("slosh_model", "complete", "initial_speed_m_s", "stopping_distance_m", "stopping_time_s", "max_deceleration_m_s2",
               "mean_deceleration_m_s2", "distance_deceleration_m_s2", "braked_weight_percentage",
               "max_abs_slosh_force_x_N", "max_abs_slosh_moment_y_Nm", "max_abs_carbody_pitch_rad",
-              "max_wheel_unloading_ratio", "max_surface_rise_ratio", "wall_time_s")
+              "max_wheel_unloading_ratio", "max_surface_rise_ratio", "setup_time_s", "wall_time_s")
 
 
 #: the terminal's summary table of a train (``vehicles`` in the summary): the in-train forces
@@ -116,7 +119,7 @@ TRAIN_TABLE_KEYS = ("slosh_model", "complete", "initial_speed_m_s", "train_stopp
                     "max_deceleration_m_s2", "distance_deceleration_m_s2", "braked_weight_percentage",
                     "max_coupler_compression_N", "max_coupler_compression_coupling", "max_coupler_compression_time_s",
                     "max_coupler_tension_N", "max_coupler_tension_coupling", "max_wheel_unloading_ratio",
-                    "max_wheel_unloading_vehicle", "max_surface_rise_ratio", "wall_time_s")
+                    "max_wheel_unloading_vehicle", "max_surface_rise_ratio", "setup_time_s", "wall_time_s")
 
 
 #: the sweep's per-case columns (sweep.csv, sweep.md)
@@ -202,6 +205,7 @@ def summarize(case: dict, arrays: dict, info: dict, events: dict, diagnostics: d
         "max_wheel_unloading_ratio": _f(np.max((P0[None, :] - P) / P0[None, :])) if wheels else None,
         "end_time_s": float(ts[-1]),
         "wall_time_s": float(status["wall_time_s"]),
+        "setup_time_s": None if status.get("setup_time_s") is None else float(status["setup_time_s"]),
         "wagon_steps": int(info["wagon_steps"]),
         "railslosh_version": __version__,
     }

@@ -127,7 +127,7 @@ def uic_ramp_stop(A: float, B: float, v0: float, td: float, t95: float) -> tuple
 
 
 #: wall-clock summary figures: the only ones two runs of the same computation may differ in
-TIMING = {"wall_time_s", "us_per_cell_step"}
+TIMING = {"wall_time_s", "setup_time_s", "us_per_cell_step"}
 
 
 def assert_same_run(a: Path, b: Path, csv: bool = True) -> None:
