@@ -272,8 +272,11 @@ def _plt() -> Any:
 
 
 def _time_figure(path: Path, title: str, panels: list[tuple[str, str]],
-                 lines: list[tuple[CaseData, str, str]]) -> Path:
-    """Panels (variable, y label) against time, one line per (case, label, linestyle)."""
+                 lines: list[tuple[CaseData, str, str]]) -> Path | None:
+    """Panels (variable, y label) against time, one line per (case, label, linestyle); None
+    (no file) when no case has any of the variables (e.g. the single wagon's outputs of a train)."""
+    if not any(var in c.ds() for var, _ in panels for c, _, _ in lines):
+        return None
     plt = _plt()
     fig, axes = plt.subplots(len(panels), 1, figsize=(8, 2.8 * len(panels)), sharex=True,
                              squeeze=False)
@@ -284,7 +287,8 @@ def _time_figure(path: Path, title: str, panels: list[tuple[str, str]],
                 ax.plot(ds["time"].values, ds[var].values, ls, lw=1.1, label=label)
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
-    axes[0, 0].legend(fontsize=8, ncol=2)
+    if axes[0, 0].get_legend_handles_labels()[0]:
+        axes[0, 0].legend(fontsize=8, ncol=2)
     axes[-1, 0].set_xlabel("time [s]")
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
@@ -419,7 +423,7 @@ def write_report(sweep_dir: str | Path, out: str | Path | None = None) -> list[P
     md += ["## Figures", ""]
     for title, p in figs.items():
         md.append(f"- {title}: " + (f"![{title}]({p.name})" if p is not None else
-                                     "not drawn (no cases for it in this sweep)"))
+                                     "not drawn (no case of this sweep has these outputs)"))
     md += _fill_map_section(sw, o, text, paths)
     text("report.md", "\n".join(md) + "\n")
     return paths

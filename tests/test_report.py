@@ -126,3 +126,22 @@ def test_fill_map(reported):
     assert "Fill-level safety map" in (out / "report" / "report.md").read_text()
     assert [rule(f) for f in (0.05, 0.2, 0.2001, 0.5, 0.7999, 0.8, 0.95)] == [
         "allowed", "allowed", "not allowed", "not allowed", "not allowed", "allowed", "allowed"]
+
+
+def test_a_train_sweep_draws_only_what_its_runs_have(tmp_path, recwarn):
+    """Issue #28: figures 9, 12 and 13 (the single wagon's liquid centroid, slosh loads and car
+    body) of a train sweep were empty axes that report.md embedded, with a matplotlib warning."""
+    st = tmp_path / "train_study.toml"
+    st.write_text('name = "t"\n[scenario.run]\nend_time = 0.2\ninitial_speed = 10.0\n'
+                  '[scenario.slosh]\nmodel = "rigid"\n[scenario.output]\nfigures = false\n'
+                  '[scenario.train]\nvehicles = [{kind = "vehicle", preset = "db151"}, {kind = "tank_wagon"}]\n'
+                  '[sweep]\n"liquid.fill" = [0.3, 0.6]\n')
+    assert main(["sweep", str(st), "--out", str(tmp_path / "sw"), "--workers", "1", "--quiet"]) == 0
+    assert main(["report", str(tmp_path / "sw")]) == 0
+    rep = tmp_path / "sw" / "report"
+    for name in ("fig09_centroid.png", "fig12_slosh_loads.png", "fig13_carbody.png"):
+        assert not (rep / name).exists()
+    assert (rep / "fig10_speed.png").is_file()
+    md = (rep / "report.md").read_text()
+    assert "Figure 12: slosh force and moment: not drawn" in md and "fig12_slosh_loads.png" not in md
+    assert not [w for w in recwarn if "No artists with labels" in str(w.message)]
