@@ -182,6 +182,10 @@ def cmd_run(args) -> int:
     with od:
         from .build import build_model
 
+        if restart is not None:  # a checkpoint of another scenario is refused before the model is built
+            from .io.checkpoint import check_restart
+
+            check_restart(sc, restart)
         t0 = time.perf_counter()  # the set-up (and the kernels' compilation) before the progress bar
         model = build_model(plan, args.workers, args.scheduler)
         setup = time.perf_counter() - t0

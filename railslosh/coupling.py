@@ -154,7 +154,8 @@ class Coupler:
         from .errors import NumericalError
 
         start = system.tank_states()
-        if self.iterations == 1:  # explicit: the load ramps from the last two exchanged values (continuous in time)
+        if self.iterations == 1 or not np.size(system.ext):
+            # explicit (or nothing exchanged): the load ramps from the last two exchanged values
             ext = system.ext
             system.accept(ext, system.step(t, dt, system.ext_prev, ext, start), fresh=False)
             return

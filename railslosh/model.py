@@ -17,7 +17,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import coupling as cpl
 from .errors import NumericalError
 from .integrators import Stepper
 from .outputs import loads_outputs, tank_state_outputs
@@ -107,11 +106,7 @@ class WagonSide:
         part.set_ramp(t, t1, e0, e1)
         self.stepper.advance_to(t1)
         ydot, end = self.kinematics()
-        loads = part.slosh.advance(TankMotion(t, dt, start, end))
-        new = part.generalized(cpl.exchanged_load(part.slosh, loads, end, part.run.scheme), self.stepper.y, ydot[N:])
-        part.guard(loads, t1)
-        part.loads = loads
-        return new
+        return part.receive(part.slosh.advance(TankMotion(t, dt, start, end)), t1, end, self.stepper.y, ydot[N:])
 
     def accept(self, ext_used: np.ndarray, ext: np.ndarray, fresh: bool) -> None:
         self.part.ext_prev, self.part.ext = ext_used, ext

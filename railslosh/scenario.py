@@ -486,15 +486,18 @@ def apply_overrides(data: dict, overrides: list[str] | None) -> dict:
     return data
 
 
-def flatten(d: dict, prefix: str = "") -> dict[str, Any]:
-    """Nested tables -> dotted keys (``{"liquid": {"fill": x}}`` -> ``{"liquid.fill": x}``)."""
+def flatten(d: dict, prefix: str = "", where: str = "") -> dict[str, Any]:
+    """Nested tables -> dotted keys (``{"liquid": {"fill": x}}`` -> ``{"liquid.fill": x}``); a key
+    given twice (``"liquid.fill"`` beside ``[liquid] fill``) is a ScenarioError naming
+    ``where`` + the key, since one of the values would be dropped."""
     out: dict[str, Any] = {}
     for k, v in d.items():
         key = f"{prefix}{k}"
-        if isinstance(v, dict):
-            out.update(flatten(v, key + "."))
-        else:
-            out[key] = v
+        items = flatten(v, key + ".", where).items() if isinstance(v, dict) else [(key, v)]
+        for kk, vv in items:
+            if kk in out:
+                raise ScenarioError(f"{where}{kk}", vv, f"given twice (also {out[kk]!r}): give each key once")
+            out[kk] = vv
     return out
 
 

@@ -120,13 +120,16 @@ class TankWagon:
             Q += self.A @ acc
         return Q
 
-    def take(self, loads: Loads, t1: float, end: TankState, y: np.ndarray, acc: np.ndarray) -> None:
+    def receive(self, loads: Loads, t1: float, end: TankState, y: np.ndarray, acc: np.ndarray) -> np.ndarray:
         """The liquid's loads of the step ending at t1 (tank state ``end``, wagon state y, q''
-        ``acc``): guarded, and the next step's load ramp from them."""
+        ``acc``), guarded and kept: the exchanged generalised force they give."""
         self.guard(loads, t1)
         self.loads = loads
-        self.ext_prev, self.ext = self.ext, self.generalized(cpl.exchanged_load(self.slosh, loads, end,
-                                                                                 self.run.scheme), y, acc)
+        return self.generalized(cpl.exchanged_load(self.slosh, loads, end, self.run.scheme), y, acc)
+
+    def take(self, loads: Loads, t1: float, end: TankState, y: np.ndarray, acc: np.ndarray) -> None:
+        """``receive``, and the next step's load ramp from its result."""
+        self.ext_prev, self.ext = self.ext, self.receive(loads, t1, end, y, acc)
 
     def exchange(self, t0: float, dt: float, start: TankState, end: TankState, y: np.ndarray,
                  acc: np.ndarray) -> None:

@@ -68,7 +68,6 @@ class TrainModel(TrainJacobian, TrainCoupling):
         self.n = len(units)
         self.contact = contact
         self.track_model = Track.of(track)  # distances from the front vehicle's start
-        self.grade, self.profile = self.track_model.angle, self.track_model.profile
         # each vehicle's start behind the front vehicle's (centre to centre), m
         self.start_offset = np.concatenate(([0.0], np.cumsum([0.5 * (a.length + b.length)
                                                               for a, b in zip(units[:-1], units[1:], strict=True)])))
@@ -247,7 +246,8 @@ class TrainModel(TrainJacobian, TrainCoupling):
         frac = self._rigid_fill(t, u.application_time)
         th = math.tanh(v / self.v_reg)
         fb = min(self._f_cmd[i] * frac, self._f_adh[i])  # limited by adhesion mu m g
-        grade = self.grade if not self.profile.shape[1] else float(self.angles(x))
+        tm = self.track_model
+        grade = tm.angle if not tm.has_profile else float(self.angles(x))
         g = u.mass * self.run.gravity * math.sin(grade)
         return -fb * th - g, -fb * (1.0 - th * th) / self.v_reg
 
@@ -338,7 +338,7 @@ class TrainModel(TrainJacobian, TrainCoupling):
         if self._batch is not None and not everyone:
             return self._packed_states(t, y, ydot)[self._xk] if self.iw else np.zeros((0, 9))
         ydot = self._f_at(t, y) if ydot is None else ydot
-        return [None if w is None or not (w.exchanging or everyone) else w.state(y[o:o + 2 * N], ydot[o:o + 2 * N])
+        return [None if w is None or not (w.exchanging or everyone) else w.tank_state(y[o:o + 2 * N], ydot[o:o + 2 * N])
                 for o, w in zip(self.off, self.wagons, strict=True)]
 
     def _exchange_batch(self, t0: float, dt: float, start: np.ndarray, end: np.ndarray, y: np.ndarray,
@@ -384,11 +384,7 @@ class TrainModel(TrainJacobian, TrainCoupling):
         t0 = self.t
         if self._wsp:
             self._wsp_update(t0, self.y)
-        if self._xk.size and self.run.iterations > 1:
-            self.coupler.advance(t0, dt, self)
-        else:  # explicit (also with nothing to exchange): the coupler's one-iteration step
-            ext = self.ext
-            self.accept(ext, self.step(t0, dt, self.ext_prev, ext, self._states), fresh=False)
+        self.coupler.advance(t0, dt, self)
 
     # ------------------------------------------------------------------ CFD wagons in workers
     def use_workers(self, workers: int, scheduler: str | None = None) -> None:

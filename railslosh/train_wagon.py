@@ -10,7 +10,7 @@ import numpy as np
 from numba import njit
 
 from .model import RunSettings
-from .slosh.base import SloshModel, TankState
+from .slosh.base import SloshModel
 from .tank_wagon import TankWagon
 from .wagon import kernels
 from .wagon import layout as L
@@ -102,7 +102,3 @@ class _Wagon(TankWagon):
 
     def jac(self, t: float, y: np.ndarray) -> np.ndarray:
         return kernels.jac(t, y, *self.args)
-
-    def state(self, y: np.ndarray, ydot: np.ndarray) -> TankState:
-        """``tank_state``."""
-        return self.tank_state(y, ydot)

@@ -28,6 +28,7 @@ from typing import Any
 from ..io.atomic import atomic_text
 from ..scenario import Scenario, load_scenario, scenario_from_dict
 from ..summary import SWEEP_KEYS, TRAIN_SWEEP_KEYS, header
+from ..train_dask import connect
 from .pool import SlotPool
 from .study import Case, Study
 
@@ -264,13 +265,6 @@ def _collect(case: Case, fut: Future, out: Path) -> Outcome:
         return Outcome(case, status, None, f"{msg}; re-run the sweep to redo this case")
 
 
-def _connect(scheduler: str) -> Any:
-    """A ``distributed.Client`` of the Dask scheduler at ``scheduler`` (``train_dask.connect``)."""
-    from ..train_dask import connect
-
-    return connect(scheduler)
-
-
 def _prepare_dirs(out: Path, outcomes: list[Outcome]) -> None:
     """Every case directory with its case.json. A case about to run loses the summary.json of an
     earlier run first (summary.json marks a folder's results complete and is written last), so
@@ -318,7 +312,7 @@ def _run_sweep(study: Study, out: Path, workers: int | None, scheduler: str | No
     own = executor is None
     n = 1
     if todo and executor is None and scheduler:  # connect before anything is written
-        client = _connect(scheduler)
+        client = connect(scheduler)
         executor = client.get_executor(pure=False)
     _prepare_dirs(out, outcomes)
     write_tables(study, out, outcomes)

@@ -106,19 +106,6 @@ def _check_runnable(sc: Scenario, where: str) -> None:
         raise ScenarioError(f"{where}: {exc.key}", exc.value, exc.allowed) from None
 
 
-def _flat_sweep(sweep: dict, prefix: str = "") -> dict[str, Any]:
-    """``flatten`` of the [sweep] table that refuses a key given twice ("liquid.fill" and
-    [sweep.liquid] fill), which would silently drop one of the lists."""
-    out: dict[str, Any] = {}
-    for k, v in sweep.items():
-        items = _flat_sweep(v, f"{prefix}{k}.").items() if isinstance(v, dict) else [(f"{prefix}{k}", v)]
-        for key, value in items:
-            if key in out:
-                raise ScenarioError(f"sweep.{key}", value, f"given twice (also {out[key]!r}): give each key once")
-            out[key] = value
-    return out
-
-
 #: scenario keys a tank-wagon entry of a train can override with its own value
 _VEHICLE_OVERRIDES = {"liquid.fill": "fill", "liquid.density": "density", "liquid.viscosity": "viscosity",
                       "slosh.model": "slosh_model"}
@@ -157,7 +144,7 @@ def study_from_dict(raw: dict, path: Path, overrides: list[str] | None = None) -
     sweep = raw.get("sweep", {})
     if not isinstance(sweep, dict):
         raise ScenarioError("sweep", sweep, 'expected a table of lists, e.g. "liquid.fill" = [0.3, 0.5]')
-    grid = _flat_sweep(sweep)
+    grid = flatten(sweep, where="sweep.")
     for k, v in grid.items():
         if not isinstance(v, list) or not v:
             raise ScenarioError(f"sweep.{k}", v, "expected a non-empty list of values")
@@ -170,7 +157,7 @@ def study_from_dict(raw: dict, path: Path, overrides: list[str] | None = None) -
         if not isinstance(name, str) or not _NAME_RE.match(name):
             raise ScenarioError(f"case[{i}].name", name,
                                 "required: letters, digits and . _ + - (it names a directory)")
-        specs.append((name, "case", flatten({k: v for k, v in c.items() if k != "name"})))
+        specs.append((name, "case", flatten({k: v for k, v in c.items() if k != "name"}, where=f"case[{i}].")))
     if not specs:
         specs.append(("base", "case", {}))
     seen: set[str] = set()
