@@ -176,10 +176,10 @@ def cmd_run(args) -> int:
         from .train_dask import connect
 
         connect(args.scheduler).close()
-    compiling = restart is None and _compile_notice(sc, args.quiet)
     if StopRequest.requested:
         raise KeyboardInterrupt
-    with od:
+    with od:  # --out claimed (checked) first: nothing is said about compiling before that
+        compiling = restart is None and _compile_notice(sc, args.quiet)
         from .build import build_model
 
         if restart is not None:  # a checkpoint of another scenario is refused before the model is built

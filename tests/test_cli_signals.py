@@ -141,3 +141,17 @@ def test_signal_before_the_run_starts(tmp_path, sig):
                        capture_output=True, text=True, cwd=ROOT, env=ENV, timeout=300)
     assert p.returncode == 128 + int(sig), p.stderr
     assert "nothing written" in p.stderr and not out.exists()
+
+
+def test_a_refused_out_says_nothing_about_compiling(tmp_path, monkeypatch, capsys):
+    """Issue #28: with a cold kernel cache, a run refused for its --out printed the compile
+    notice before the refusal; --out is now claimed first, so the refusal is the one line."""
+    from conftest import one_line
+
+    from railslosh.cli import main
+
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "cold"))  # the notice's test of the cache: cold
+    out = tmp_path / "used"
+    out.mkdir()
+    (out / "summary.json").write_text("{}")
+    one_line(capsys, main(["run", "examples/paper.toml", "--out", str(out)]), "--out", "another run")
