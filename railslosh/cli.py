@@ -297,6 +297,11 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("railslosh: interrupted before the run started; nothing written", file=sys.stderr)
         return _signal_status()
+    except OSError as exc:  # a full disk, a file-size limit, a folder that cannot be written
+        where = exc.filename or "a file (a result, or Numba's kernel cache)"
+        print(f"railslosh: error: cannot write {where}: {exc.strerror or exc}; what was written before "
+              "it (the last checkpoint included) is kept, nothing is left half-written", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

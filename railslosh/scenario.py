@@ -168,6 +168,13 @@ class BrakeConfig(BaseModel):
         if self.wsp and self.kind == "torque":
             raise ValueError("brake.wsp = true needs brake.kind = 'pneumatic': wheel-slide protection works on the "
                              "brake cylinder, which the torque law does not have")
+        if self.kind == "pneumatic":
+            lowest = min(self.cylinder_pressure, self.empty_pressure if self.load_mode != "fixed" else math.inf)
+            if self.return_spring_force >= lowest * self.cylinder_area:
+                which = "cylinder_pressure" if lowest == self.cylinder_pressure else "empty_pressure"
+                raise ValueError(f"brake.return_spring_force = {self.return_spring_force:g} N must be below the "
+                                 f"cylinder's force at {which}, p A = {lowest * self.cylinder_area:.0f} N: the brake "
+                                 "would never apply")
         if self.wsp and self.wsp_reapply_slip >= self.wsp_slip:
             raise ValueError(f"brake.wsp_reapply_slip = {self.wsp_reapply_slip:g} must be below brake.wsp_slip "
                              f"({self.wsp_slip:g})")
@@ -277,10 +284,11 @@ class SloshConfig(BaseModel):
     cfl: float = Field(0.4, gt=0, le=1, description="CFD: target CFL number of the adaptive time step, dimensionless; 0 < cfl <= 1.")
     courant: Literal["local", "sum"] = Field("local", description="CFD: how the time step's Courant number is measured. 'local': the largest over the cells of the cell's own sum over x, y, z of |u_d| dt / h_d (the bound the advection scheme needs in every cell); 'sum': the sum over x, y, z of the largest |u_d| dt / h_d anywhere (more conservative where the fastest u, v, w are in different cells; the rule before 2026-12, up to 1.3x more sub-steps).")
     symmetry: Literal["auto", "mirror", "none"] = Field("auto", description="CFD: use the y = 0 mirror plane of a straight-braking run. 'mirror': solve the half y >= 0 with a symmetry plane (half the cells at the same resolution; the lateral force and the roll and yaw moments, which the half cannot carry, are the quasi-static liquid's first-order response: no transverse sloshing); 'none': the whole tank; 'auto': 'mirror' when the tank and the motion are both mirror-symmetric (coupled straight braking, prescribed braking, a table whose lateral, roll and yaw columns are zero to round-off: |ay| <= 1e-12 g, |wx|, |wz| <= 1e-12 rad/s, |alphax|, |alphaz| <= 1e-12 rad/s^2), else 'none'.")
-    gas: Literal["void", "adiabatic", "air"] = Field("void", description="CFD: the gas above the liquid. 'void': a void at constant pressure (trapped pockets collapse); 'adiabatic' (experimental): every connected gas region a bubble at a uniform pressure p = gas_pressure (V0 / V)^gas_gamma (an air cushion for pockets the liquid closes; a single ullage keeps p0, so the void model's loads there; not yet stable for roof impacts at 95 % fill, docs/cfd.md); 'air': two-phase, the gas solved as an incompressible fluid of density gas_density (its flow and inertia cushion a near-full tank's roof impacts: the choice above about 90 % fill; about 1.7 times the void's cost per cell and step; docs/cfd.md, 'Two-phase air').")
+    gas: Literal["void", "adiabatic", "air"] = Field("void", description="CFD: the gas above the liquid. 'void': a void at constant pressure (trapped pockets collapse); 'adiabatic' (experimental): every connected gas region a bubble at a uniform pressure p = gas_pressure (V0 / V)^gas_gamma (an air cushion for pockets the liquid closes; a single ullage keeps p0, so the void model's loads there; not yet stable for roof impacts at 95 % fill, docs/cfd.md); 'air': two-phase, the gas solved as a second fluid of density gas_density, compressible at gas_pressure and gas_gamma unless gas_compressible = false (its flow, inertia and, in a pocket the liquid seals, its adiabatic stiffness cushion a near-full tank's roof impacts: the choice above about 90 % fill; about 1.7 times the void's cost per cell and step; docs/cfd.md, 'Two-phase air').")
+    gas_compressible: bool = Field(True, description="CFD, gas = 'air': the air compressible, adiabatic (p V^gas_gamma per parcel, from gas_pressure at the start): a pocket the liquid seals keeps its gas and pushes back; false: incompressible air (every gas region keeps its volume, as interFoam's), for comparison.")
     gas_density: float = Field(1.204, gt=0.0, le=100.0, description="CFD, gas = 'air': the gas's density, kg/m^3; > 0 .. 100, below the liquid's (air at 20 C, 1 atm: 1.204).")
-    gas_pressure: float = Field(101325.0, ge=1000.0, le=1.0e7, description="CFD, gas = 'adiabatic': absolute gas pressure at the start, Pa; 1e3 .. 1e7 (1 atm: 101325).")
-    gas_gamma: float = Field(1.4, ge=1.0, le=1.67, description="CFD, gas = 'adiabatic': exponent of p V^gamma = const, dimensionless; 1 (isothermal) .. 1.67 (monatomic), air 1.4.")
+    gas_pressure: float = Field(101325.0, ge=1000.0, le=1.0e7, description="CFD, gas = 'adiabatic' or 'air': absolute gas pressure at the start, Pa; 1e3 .. 1e7 (1 atm: 101325).")
+    gas_gamma: float = Field(1.4, ge=1.0, le=1.67, description="CFD, gas = 'adiabatic' or 'air': exponent of p V^gamma = const, dimensionless; 1 (isothermal) .. 1.67 (monatomic), air 1.4.")
 
 
 class CouplingConfig(BaseModel):
@@ -462,12 +470,24 @@ def _error_from_validation(exc: ValidationError, data: dict) -> ScenarioError:
     return message(Scenario, exc.errors()[0])
 
 
+MAX_VALUE_CHARS = 100_000  # a --set value longer than this is refused (a profile of ~5,000 points fits)
+MAX_KEY_PARTS = 8  # the deepest setting is four parts deep (train.coupling.buffers...)
+
+
 def parse_value(text: str) -> Any:
-    """A ``--set`` value: a TOML value (number, bool, string, array), else a bare string."""
+    """A ``--set`` value: a TOML value (number, bool, string, array), else a bare string.
+    Values longer than ``MAX_VALUE_CHARS``, integers of more digits than Python converts and
+    arrays nested deeper than the parser's recursion limit are a ScenarioError."""
+    if len(text) > MAX_VALUE_CHARS:
+        raise ScenarioError("--set", text[:40] + "...", f"is {len(text)} characters long: at most {MAX_VALUE_CHARS}")
     try:
         return tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
         return text
+    except (ValueError, RecursionError) as exc:  # 5,000 digits; 3,000 nested brackets
+        raise ScenarioError("--set", text[:40] + ("..." if len(text) > 40 else ""),
+                            f"cannot be read ({type(exc).__name__}): give a number, string or array of "
+                            "ordinary size") from None
 
 
 def apply_overrides(data: dict, overrides: list[str] | None) -> dict:
@@ -477,6 +497,9 @@ def apply_overrides(data: dict, overrides: list[str] | None) -> dict:
             raise ScenarioError("--set", item, "expected key=value, e.g. liquid.fill=0.3")
         key, text = item.split("=", 1)
         parts = key.strip().split(".")
+        if len(parts) > MAX_KEY_PARTS:
+            raise ScenarioError("--set", key[:60] + ("..." if len(key) > 60 else ""),
+                                f"has {len(parts)} parts: a setting has at most {MAX_KEY_PARTS}")
         node = data
         for p in parts[:-1]:
             node = node.setdefault(p, {})

@@ -142,3 +142,69 @@ def test_a_setting_of_another_kind_is_refused(tmp_path, capsys, sets, words):
     args = [a for s in sets for a in ("--set", s)]
     one_line(capsys, _run(tmp_path, EXAMPLE, *args), *words)
     assert not (tmp_path / "never").exists()
+
+
+@pytest.mark.parametrize("value, words", [
+    ("9" * 5000, ("cannot be read", "ValueError")),
+    ("[" * 3000 + "]" * 3000, ("cannot be read", "RecursionError")),
+    ("[" + "1," * 60000 + "1]", ("characters long", "at most 100000")),
+])
+def test_monstrous_set_values_are_refused(tmp_path, capsys, value, words):
+    one_line(capsys, _run(tmp_path, EXAMPLE, "--set", f"liquid.fill={value}"), "--set", *words)
+    assert not (tmp_path / "never").exists()
+
+
+def test_a_set_key_of_ten_thousand_parts_is_refused(tmp_path, capsys):
+    key = ".".join(["a"] * 10000)
+    one_line(capsys, _run(tmp_path, EXAMPLE, "--set", f"{key}=1"), "--set", "10000 parts", "at most 8")
+
+
+def test_a_return_spring_stronger_than_the_cylinder_is_refused(tmp_path, capsys):
+    # p A = 3.8e5 Pa x 0.1297 m^2 = 49,286 N: a spring of 1e9 N means the brake never applies
+    one_line(capsys, _run(tmp_path, EXAMPLE, "--set", "brake.kind=pneumatic", "--set",
+                          "brake.return_spring_force=1e9"), "brake.return_spring_force", "49286 N", "never apply")
+    # with a load-dependent brake the empty setting's force is the bound (1.6e5 x 0.1297 = 20,752 N)
+    one_line(capsys, _run(tmp_path, EXAMPLE, "--set", "brake.kind=pneumatic", "--set", "brake.load_mode=auto",
+                          "--set", "brake.return_spring_force=30000"), "empty_pressure", "20752 N")
+
+
+def _rigid(tmp_path, out: str, end: float = 0.2) -> list[str]:
+    return ["run", EXAMPLE, "--set", "slosh.model=rigid", "--set", f"run.end_time={end}", "--set",
+            "output.figures=false", "--out", str(tmp_path / out), "--quiet"]
+
+
+def test_a_full_disk_gives_one_line_and_keeps_the_checkpoint(tmp_path, capsys, monkeypatch):
+    """An injected ENOSPC while timeseries.nc is written: one 'cannot write' line naming it,
+    exit 2, the checkpoint kept, no .part file and no summary claiming a complete run."""
+    import errno
+
+    from railslosh.io import results
+
+    def full(ds, path):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(results, "write_netcdf", full)
+    one_line(capsys, main(_rigid(tmp_path, "full")), "cannot write", "timeseries.nc", "No space left on device")
+    out = tmp_path / "full"
+    assert (out / "checkpoint.npz").exists()
+    assert not list(out.glob("*.part"))
+    assert not (out / "summary.json").exists() or not json.loads((out / "summary.json").read_text())["complete"]
+
+
+def test_a_file_size_limit_gives_one_line_not_a_crash(tmp_path):
+    """``ulimit -f``: HDF5 used to segfault in its clean-up (exit 139); now the write fails as an
+    OSError (Python ignores SIGXFSZ) with one line and exit 2."""
+    import resource
+
+    def limit():  # above the checkpoint (about 98 kB), below timeseries.nc (about 160 kB)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (102_400, 102_400))
+
+    args = _rigid(tmp_path, "limited", end=2.0)
+    p = subprocess.run([sys.executable, "-m", "railslosh.cli", *args], capture_output=True, text=True,
+                       preexec_fn=limit, timeout=600)
+    assert p.returncode == 2, p.stderr[-2000:]
+    err = [ln for ln in p.stderr.splitlines() if ln.startswith("railslosh: error")]
+    assert len(err) == 1 and "cannot write" in err[0], p.stderr[-2000:]
+    assert "timeseries.nc" in err[0], err[0]
+    assert (tmp_path / "limited" / "checkpoint.npz").exists()
+    assert not list((tmp_path / "limited").glob("*.part"))

@@ -23,6 +23,9 @@ def atomic_write(path: str | Path, write: Callable[[Path], object], fsync: bool 
             finally:
                 os.close(fd)
         os.replace(tmp, path)
+    except OSError as exc:  # a full disk, a file-size limit: name the file it was for
+        tmp.unlink(missing_ok=True)
+        raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from exc
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise

@@ -69,9 +69,13 @@ def frames(ds: xr.Dataset) -> dict[tuple[str, ...], object]:
 
 
 def write_netcdf(ds: xr.Dataset, path: Path) -> None:
-    """Write ``timeseries.nc`` (h5netcdf engine); coordinates carry no ``_FillValue``."""
+    """Write ``timeseries.nc`` (h5netcdf engine); coordinates carry no ``_FillValue``. The file
+    is made in memory and written with plain file I/O: HDF5 writing to a full disk (or past a
+    file-size limit) crashed the process in its clean-up; a plain write raises OSError."""
     enc = {c: {"_FillValue": None} for c in ds.coords}
-    ds.to_netcdf(path, engine="h5netcdf", encoding=enc)
+    data = ds.to_netcdf(engine="h5netcdf", encoding=enc)
+    with open(path, "wb") as fh:
+        fh.write(data)
 
 
 def write_csv(ds: xr.Dataset, path: Path) -> None:

@@ -25,7 +25,7 @@ import numpy as np
 from . import balance as _balance
 from .extrapolation import extrapolate
 from .momentum import fluid_faces, predict
-from .two_phase import TwoPhasePoisson, correct_two_phase, masked_sum, pin_cell
+from .two_phase import TwoPhasePoisson, compressibility, correct_two_phase, masked_sum, pin_cell
 
 if TYPE_CHECKING:
     from .solver import CFDSolver
@@ -49,6 +49,10 @@ class AirPhase:
         self.poisson = TwoPhasePoisson(s.grid.n, s.h, self.rho_g / s.rho, pin_cell(s.vol, s.mirror),
                                        theta_min=s.set.theta_min)
         self.fg = np.zeros(s.grid.n)  # the gas fraction (the gas's momentum)
+        self.compressible = bool(s.set.air_compressible)
+        self.comp = np.zeros(s.grid.n)  # the gas's compressibility on A's diagonal (two_phase.compressibility)
+        self.comp_on = False  # whether comp is in this sub-step's A (some gas cell)
+        self.was = np.zeros(s.grid.n, np.uint8)  # the last sub-step's liquid mask
         self.vel_l = tuple(np.zeros(q.shape) for q in s.vel)  # each phase's stencil velocities
         self.vel_g = tuple(np.zeros(q.shape) for q in s.vel)
         self.star_g = tuple(np.zeros(q.shape) for q in s.vel)
@@ -80,9 +84,27 @@ class AirPhase:
         for d in range(3):
             np.copyto(s.star[d], self.star_g[d], where=self.mask_g[d].view(bool))
 
-    def assemble(self, s: CFDSolver) -> None:
-        """The pressure problem on the open cells with the phases of the liquid mask."""
-        self.poisson.assemble(s.liquid, self.opened, s.f, s.nrm, s.alpha, s.fr)
+    def keep_mask(self, s: CFDSolver) -> None:
+        """Before the sub-step's new liquid mask: keep the last one (the cells that turn gas)."""
+        np.copyto(self.was, s.liquid)
+
+    def assemble(self, s: CFDSolver, dt: float) -> None:
+        """The pressure problem on the open cells with the phases of the liquid mask; with a
+        compressible gas its compressibility on the diagonal (from the last pressure), else
+        the pinned cell."""
+        self.comp_on = False
+        if self.compressible:
+            scale = s.rho * s.grid.cell_volume / (dt * dt)
+            total = compressibility(s.liquid, self.was, self.opened, s.f, s.vol, *s.fr, s.p, scale, s.set.gas_pressure,
+                                    s.set.gas_gamma, self.comp)
+            self.comp_on = total > 0.0
+        self.poisson.assemble(s.liquid, self.opened, s.f, s.nrm, s.alpha, s.fr, self.comp if self.comp_on else None)
+
+    def compression_rhs(self, s: CFDSolver) -> None:
+        """b += c p^n: the backward-Euler history of the gas's compression (after the
+        divergence's right-hand side, before the solve)."""
+        if self.comp_on:
+            s.b += self.comp * s.p
 
     def residual_sum(self, s: CFDSolver) -> float:
         """The sum of the residual over the liquid cells, the pinned cell's share included:

@@ -109,7 +109,8 @@ class CFDModel(SloshModel):
             grid = tank_grid(tank, cells=sl.cells, cell_size=sl.cell_size, mirror_y=mirror)
         frozen = frozen_liquid(tank, lc.fill, lc.density) if hasattr(tank, "liquid_at_rest") else None
         settings = SolverSettings(cfl=sl.cfl, courant=sl.courant, gas=sl.gas, gas_pressure=sl.gas_pressure,
-                                  gas_gamma=sl.gas_gamma, gas_density=sl.gas_density)
+                                  gas_gamma=sl.gas_gamma, gas_density=sl.gas_density,
+                                  air_compressible=sl.gas_compressible)
         model = cls(grid, lc.fill, lc.density, lc.viscosity, scenario.run.gravity, frozen, settings)
         if getattr(tank, "axisymmetric_x", False):
             model.wagon_frozen = without_roll_inertia(model.frozen)

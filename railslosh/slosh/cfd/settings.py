@@ -40,6 +40,8 @@ class SolverSettings:
     # gas = "air": cells with less open volume than this (fraction of a cell) are left out of the flow
     # (the roof's slivers, two_phase.close_slivers; docs/cfd.md "The roof impact on finer grids")
     air_min_volume: float = 0.01
+    # gas = "air": the gas compressible (adiabatic, gas_pressure and gas_gamma; two_phase.compressibility)
+    air_compressible: bool = True
     gas_pressure: float = 101325.0  # p0, Pa (absolute): the gas pressure at the start
     gas_gamma: float = 1.4  # p V^gamma = const (1: isothermal)
     gas_min_cells: float = 4.0  # bubbles below this many cell volumes keep their pressure

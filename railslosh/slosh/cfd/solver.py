@@ -236,8 +236,15 @@ class CFDSolver(SolverReadout):
     def equilibrate(self, state: TankState) -> None:
         """Pressure of the liquid at rest under ``state`` (one projection of u = 0)."""
         saved = tuple(q.copy() for q in self.vel)
-        with self._threaded():
-            self._project(1e-2, state, update_velocity=False, div_tol=self.set.rest_tol)
+        compressible = self.air is not None and self.air.compressible
+        if compressible:  # the rest state's gas is the incompressible one at gauge 0 in the pinned cell
+            self.air.compressible = False
+        try:
+            with self._threaded():
+                self._project(1e-2, state, update_velocity=False, div_tol=self.set.rest_tol)
+        finally:
+            if compressible:
+                self.air.compressible = True
         for q, s in zip(self.vel, saved, strict=True):
             q[:] = s
 
@@ -250,6 +257,8 @@ class CFDSolver(SolverReadout):
         u, v, w = self.vel
         clock = time.perf_counter
         t0 = clock()
+        if self.air is not None:
+            self.air.keep_mask(self)
         self.liquid_cells = vof.liquid_mask(self.f, self.vol, self.liquid, self.part, s.hysteresis)
         if self.bubbles is not None:
             self.bubbles.total = self.open_volume - self.volume0
@@ -271,11 +280,13 @@ class CFDSolver(SolverReadout):
                         self.mirror)
         t2 = clock()
         if self.air is not None:
-            self.air.assemble(self)
+            self.air.assemble(self, dt)
         elif isinstance(self.poisson, GhostFluidPoisson):
             self.poisson.assemble(self.liquid, self.f, self.nrm, self.alpha, self.fr)
         divergence_rhs(self.air.opened if self.air is not None else self.liquid, *self.star, *self.fr, self.area,
                        self.rho / dt, self.b)
+        if self.air is not None:
+            self.air.compression_rhs(self)
         if self.bubbles is not None:
             dirichlet_rhs(self.liquid, self.pg, *self.fr, *self.poisson.thetas, self.poisson.k, self.b)
         frac = div_tol if div_tol is not None else min(s.div_tol, max(s.div_floor, s.div_rel * self.cfl_rate * dt))

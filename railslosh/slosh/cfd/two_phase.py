@@ -24,6 +24,13 @@ pressure gauge against that cell, chosen once as the highest open cell nearest t
 middle (in the gas of any tank that is not full). The multigrid of :mod:`.multigrid`
 preconditions the CG as for the void; its coarse faces sum the fine coefficients, jumps
 included.
+
+With a compressible gas (``SolverSettings.air_compressible``, the default) each open gas cell
+obeys the adiabatic continuity D u = -(V_g / (gamma p)) dp/dt (p absolute, V_g its gas):
+backward Euler adds c = rho_l V_g / (gamma p dt^2) to A's diagonal and c p^n to the right
+side, (A + C) p = -(rho_l / dt) D u* + C p^n (:func:`compressibility`). A then has no null
+space and no cell is pinned; a sealed pocket is an adiabatic gas spring (docs/cfd.md
+"Two-phase air", "Compressible gas").
 """
 
 from __future__ import annotations
@@ -176,6 +183,91 @@ def wall_floor(
             floor[m] = v if v != 0.0 else 1e-300
 
 
+@njit(cache=True, inline="always")
+def _open_nb(cc: np.ndarray, ax: np.ndarray, ay: np.ndarray, az: np.ndarray, i: int, j: int, k: int,
+             e: int) -> tuple[bool, int, int, int]:
+    """(open, a, b, c): neighbour e (0..5: -x, +x, -y, +y, -z, +z) of (i, j, k) and whether the
+    face between them is open."""
+    n = cc.shape
+    a, b, c = i, j, k
+    if e == 0:
+        a -= 1
+        ok = a >= 0 and ax[i, j, k] > 0.0
+    elif e == 1:
+        a += 1
+        ok = a < n[0] and ax[a, j, k] > 0.0
+    elif e == 2:
+        b -= 1
+        ok = b >= 0 and ay[i, j, k] > 0.0
+    elif e == 3:
+        b += 1
+        ok = b < n[1] and ay[i, b, k] > 0.0
+    elif e == 4:
+        c -= 1
+        ok = c >= 0 and az[i, j, k] > 0.0
+    else:
+        c += 1
+        ok = c < n[2] and az[i, j, c] > 0.0
+    return ok, a, b, c
+
+
+@njit(cache=True, parallel=True)
+def compressibility(
+    cc: np.ndarray,
+    was: np.ndarray,
+    opened: np.ndarray,
+    f: np.ndarray,
+    vol: np.ndarray,
+    ax: np.ndarray,
+    ay: np.ndarray,
+    az: np.ndarray,
+    p: np.ndarray,
+    scale: float,
+    p0: float,
+    gamma: float,
+    c: np.ndarray,
+) -> float:
+    """The gas's compressibility on the diagonal of A, c = scale V_g / (gamma (p0 + p)) in the
+    open gas cells of the mask cc (0 elsewhere; ``scale`` = rho_l V_cell / dt^2, ``p`` the
+    gauge pressure of the last sub-step, ``p0`` the absolute pressure at gauge 0, floored at
+    p0 / 100): the adiabatic continuity of the gas, D u = -(V_g / (gamma p)) dp/dt, backward
+    Euler in the projection (module docstring). A cell that was liquid in the last sub-step's
+    mask ``was`` gets 0: its last pressure is the liquid's, not its gas's, and would carry an
+    impact's pressure into a pocket it joins; for this sub-step it joins the gas
+    incompressibly and takes the pocket's pressure. V_g (cell volumes) is the cell's gas,
+    (1 - f) vol, plus a share of the gas of each partly filled liquid cell beside it (that
+    cell's gas over its number of open gas neighbours): the liquid cells' continuity stays
+    incompressible, so their gas is compressed through their gas neighbours'. Returns the
+    sum of c."""
+    nx, ny, nz = cc.shape
+    part = np.zeros(nx)
+    for i_ in prange(nx):
+        i = np.int64(i_)
+        acc = 0.0
+        for j in range(ny):
+            for k in range(nz):
+                if cc[i, j, k] or was[i, j, k] or not opened[i, j, k]:
+                    c[i, j, k] = 0.0
+                    continue
+                vg = (1.0 - f[i, j, k]) * vol[i, j, k]
+                for e in range(6):
+                    ok, a, b, d = _open_nb(cc, ax, ay, az, i, j, k, e)
+                    if not ok or not cc[a, b, d] or f[a, b, d] >= 1.0:
+                        continue
+                    m = 0  # the liquid neighbour's open gas neighbours
+                    for e2 in range(6):
+                        ok2, a2, b2, d2 = _open_nb(cc, ax, ay, az, a, b, d, e2)
+                        if ok2 and not cc[a2, b2, d2]:
+                            m += 1
+                    vg += (1.0 - f[a, b, d]) * vol[a, b, d] / m
+                pa = max(p0 + p[i, j, k], 0.01 * p0)
+                v = scale * vg / (gamma * pa)
+                c[i, j, k] = v
+                acc += v
+        part[i] = acc
+    return part.sum()
+
+
 def close_slivers(vol: np.ndarray, fr: tuple[np.ndarray, np.ndarray, np.ndarray], vol_min: float
                   ) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """Copies of the grid's open fractions with the cut cells below ``vol_min`` of a cell closed
@@ -215,6 +307,7 @@ class TwoPhasePoisson(Poisson):
         self.bx = np.ones((n[0] + 1, n[1], n[2]))
         self.by = np.ones((n[0], n[1] + 1, n[2]))
         self.bz = np.ones((n[0], n[1], n[2] + 1))
+        self.pinned = True  # whether the pin is in A (not while the gas is compressible: no null space)
 
     def pin_divergence(self, cc: np.ndarray, p: np.ndarray) -> float:
         """The pinned cell's share of -(rho_l / dt) D u beyond its residual, dd p_pin, if it is a
@@ -222,7 +315,7 @@ class TwoPhasePoisson(Poisson):
         p_pin = (sum b - sum r) / dd, since the columns of A sum to zero; the divergence left in
         the liquid, which the VOF turns into volume, is then -(dt / rho_l) (sum_liquid r + dd p_pin)."""
         i, j, k = self.pin
-        return float(self.levels[0].dd[i, j, k] * p[i, j, k]) if cc[i, j, k] else 0.0
+        return float(self.levels[0].dd[i, j, k] * p[i, j, k]) if cc[i, j, k] and self.pinned else 0.0
 
     @property
     def betas(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -237,16 +330,23 @@ class TwoPhasePoisson(Poisson):
         nrm: np.ndarray,
         alpha: np.ndarray,
         fr: tuple[np.ndarray, np.ndarray, np.ndarray],
+        comp: np.ndarray | None = None,
     ) -> None:
-        """Build A on the open cells (``opened``) with the phases of the mask cc, the pinned
-        cell, and the coarse levels."""
+        """Build A on the open cells (``opened``) with the phases of the mask cc and the coarse
+        levels; with ``comp`` (the gas's compressibility, :func:`compressibility`, not all 0) on
+        the diagonal, else the pinned cell."""
         L0 = self.levels[0]
         for d, (c, bt) in enumerate(zip((L0.cx, L0.cy, L0.cz), self.betas, strict=True)):
             assemble_two_phase_faces(d, cc, f, nrm, alpha, fr[d], float(self.k[d]), self.ratio, c, bt,
                                      self.theta_min)
         # every open neighbour of an open cell is open: no ghost-fluid faces, dd = 0
         assemble_cells(opened, *fr, self.tx, self.ty, self.tz, L0.cx, L0.cy, L0.cz, self.k, L0.dd, L0.diag)
-        i, j, k = self.pin
-        L0.dd[i, j, k] = L0.diag[i, j, k]
-        L0.diag[i, j, k] *= 2.0
+        self.pinned = comp is None
+        if comp is not None:
+            L0.dd += comp
+            L0.diag += comp
+        else:
+            i, j, k = self.pin
+            L0.dd[i, j, k] = L0.diag[i, j, k]
+            L0.diag[i, j, k] *= 2.0
         self.build_coarse()
