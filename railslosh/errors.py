@@ -6,9 +6,10 @@ from __future__ import annotations
 class ScenarioError(ValueError):
     """Bad input: names the setting, the value given and what is allowed (CLI exit 2)."""
 
-    def __init__(self, key: str, value: object, allowed: str) -> None:
+    def __init__(self, key: str, value: object, allowed: str, line: str | None = None) -> None:
+        """``line``: the whole message, where ``allowed`` already names the setting and value."""
         self.key, self.value, self.allowed = key, value, allowed
-        super().__init__(f"{key} = {value!r}: {allowed}")
+        super().__init__(line if line is not None else f"{key} = {value!r}: {allowed}")
 
 
 class NumericalError(RuntimeError):

@@ -13,6 +13,7 @@ line per bad input, naming the setting, the value and what is allowed.
 from __future__ import annotations
 
 import math
+import re
 import types
 import typing
 from pathlib import Path
@@ -112,6 +113,9 @@ def message(root: type[BaseModel], err: dict) -> ScenarioError:
             "must be finite (infinity is not a value)"
         return ScenarioError(key, value, what + (f"; allowed: {desc}" if desc else ""))
     msg = err["msg"].removeprefix("Value error, ")
+    if isinstance(value, dict) and re.match(r"[a-z_]+(\.[a-z_0-9]+)+( =|:)", msg):
+        # a section's own check whose message names its setting and value: not the whole section
+        return ScenarioError(key, value, msg, line=msg)
     return ScenarioError(key, value, msg + (f" ({desc})" if desc else ""))
 
 

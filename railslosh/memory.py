@@ -34,8 +34,8 @@ holds the estimate to within 15 % of the allocations ``tracemalloc`` sees.
 
 The two-phase air (``slosh.gas = "air"``) holds more: each phase's stencil velocities and the
 gas's predicted velocities (3 x 3 faces), the face densities (3 faces), the gas fraction and
-the gas's compressibility -- 14 x 8 B; each phase's fluid faces and the last liquid mask --
-7 x 1 B: 119 B per cell,
+the gas's compressibility, its regions' labels and their flood fill's stack -- 16 x 8 B; each
+phase's fluid faces and the last liquid mask -- 7 x 1 B: 135 B per cell,
 ``AIR_BYTES_PER_CELL``.
 """
 
@@ -54,7 +54,7 @@ HELD_BYTES_PER_CELL = 32 + 136 + 10 + 64 * 8 / 7 + 64 + 22
 #: with the temporaries of building it and of a step: the estimate's peak per cell
 BYTES_PER_CELL = 370.0
 #: what slosh.gas = "air" adds per cell (see the module docstring)
-AIR_BYTES_PER_CELL = 14 * 8 + 7
+AIR_BYTES_PER_CELL = 16 * 8 + 7
 MIN_CELLS, MAX_CELLS = 1000, 20_000_000
 
 

@@ -414,12 +414,17 @@ class TrainCouplingConfig(BaseModel):
         return self
 
 
+#: the most vehicles of a train: the longest trains run (heavy haul) have 200-350 cars; set-up and
+#: memory grow with the count (a wagon is 44 states, a CFD wagon its grid: railslosh.memory)
+MAX_VEHICLES = 400
+
+
 class TrainConfig(BaseModel):
     """A train of vehicles, front to rear (docs/train.md). Without vehicles: the single wagon."""
 
     model_config = _CFG
     brake_propagation_speed: float = Field(250.0, gt=0, allow_inf_nan=True, description="Speed of the brake signal along the brake pipe from the front, m/s; 0 < c <= 1000, or inf (all vehicles at once). Vehicle i brakes at brake.application_time + d_i / c, d_i the distance from the train's front end to its centre. 250: the least an emergency application must reach (UIC 540: 250 m/s; about 250 .. 290 in practice).")
-    vehicles: list[TrainVehicleConfig] | None = Field(None, min_length=1, description="The vehicles front to rear, each {kind = 'tank_wagon', count, fill, density, viscosity, slosh_model, braked} or {kind = 'vehicle', preset, mass, length, braked, braked_weight, brake_force, rotating_mass_fraction}. Empty: no train (the single wagon).")
+    vehicles: list[TrainVehicleConfig] | None = Field(None, min_length=1, description="The vehicles front to rear, each {kind = 'tank_wagon', count, fill, density, viscosity, slosh_model, braked} or {kind = 'vehicle', preset, mass, length, braked, braked_weight, brake_force, rotating_mass_fraction}. Empty: no train (the single wagon). At most 400 vehicles in all (the sum of the counts).")
     coupling: TrainCouplingConfig = Field(default_factory=TrainCouplingConfig, description="The couplings.")
 
     @model_validator(mode="after")
@@ -427,6 +432,9 @@ class TrainConfig(BaseModel):
         c = self.brake_propagation_speed
         if math.isnan(c) or (c > 1000.0 and not math.isinf(c)):
             raise ValueError(f"train.brake_propagation_speed = {c:g}: 0 < c <= 1000 m/s, or inf (all at once), allowed")
+        total = sum(e.count for e in self.vehicles or [])
+        if total > MAX_VEHICLES:
+            raise ValueError(f"train.vehicles: {total} vehicles (the sum of their counts); at most {MAX_VEHICLES}")
         return self
 
     def expanded(self) -> list[tuple[int, TrainVehicleConfig]]:

@@ -208,3 +208,11 @@ def test_a_file_size_limit_gives_one_line_not_a_crash(tmp_path):
     assert "timeseries.nc" in err[0], err[0]
     assert (tmp_path / "limited" / "checkpoint.npz").exists()
     assert not list((tmp_path / "limited").glob("*.part"))
+
+
+def test_a_train_of_ten_thousand_vehicles_is_refused_before_set_up(tmp_path, capsys):
+    """50 entries of count = 200 passed each entry's bound and sat 12 minutes in set-up at 3.3 GB."""
+    many = ",".join(['{kind="tank_wagon",count=200}'] * 50)
+    err = one_line(capsys, _run(tmp_path, "examples/train.toml", "--set", f"train.vehicles=[{many}]"),
+                   "train.vehicles", "10000 vehicles", "at most 400")
+    assert "count': 200" not in err  # the check's own line, not the whole section

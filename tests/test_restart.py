@@ -195,6 +195,14 @@ def test_restart_bad_input(stopped_run, tmp_path, capsys):
     one_line(capsys, main(["run", toml, "--restart", str(part)]), "--restart", "checksum")
     _rewrite(part / FILENAME, before, lambda doc: doc.update(format="something/3"))  # foreign
     one_line(capsys, main(["run", toml, "--restart", str(part)]), "--restart", "not a railslosh checkpoint")
+    # edited with the checksum recomputed: what it says of itself must hold together
+    _rewrite(part / FILENAME, before, lambda doc: doc.update(iteration=-5, time=-0.05))
+    one_line(capsys, main(["run", toml, "--restart", str(part)]), "--restart", "iteration -5")
+    _rewrite(part / FILENAME, before, lambda doc: doc.update(time=doc["time"] + 0.3))
+    one_line(capsys, main(["run", toml, "--restart", str(part)]), "--restart", "not its iteration")
+    _rewrite(part / FILENAME, before, lambda doc: doc.update(iteration=doc["iteration"] - 50,
+                                                             time=doc["time"] - 50 * 0.01))
+    one_line(capsys, main(["run", toml, "--restart", str(part)]), "--restart", "recorded series of lengths")
 
 
 def _rewrite(path, original: bytes, change, rehash: bool = True) -> None:

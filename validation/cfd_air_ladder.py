@@ -147,6 +147,7 @@ def main() -> None:
     ap.add_argument("--end", type=float, default=8.0)
     ap.add_argument("--save", default=None, help="directory for each run's summary and history")
     ap.add_argument("--incompressible", action="store_true", help="slosh.gas_compressible = false")
+    ap.add_argument("--markdown", action="store_true", help="also print a Markdown table per case (docs/cfd.md)")
     ap.add_argument("--threads", type=int, default=0, help="Numba threads (0: Numba's default)")
     a = ap.parse_args()
     if a.threads:
@@ -158,6 +159,7 @@ def main() -> None:
         save.mkdir(parents=True, exist_ok=True)
     print("case       fill  target   cells  h, m     done  max|F_x|/(m d)  at s   contact s  contact peak"
           "  fastest m/s  sub-steps  drift     wall s")
+    table: dict[tuple[str, float, int], dict] = {}
     for case in a.case:
         for fill in a.fill:
             done = []
@@ -182,6 +184,7 @@ def main() -> None:
                 if not out["completed"]:
                     line += f"  FAILED {out['failure']}"
                 print(line, flush=True)
+                table[(case, fill, cells)] = out
                 if out["completed"] and "contact_peak" in out:
                     done.append(out)
             if len(done) >= 2:
@@ -197,6 +200,31 @@ def main() -> None:
                         p, f0, gci = rr
                         msg += f"; observed order {p:.2f}, Richardson {f0:.3f}, GCI {gci:.1%}"
                 print(msg, flush=True)
+    if a.markdown:
+        _markdown(table, a.case, a.fill, a.cells)
+
+
+def _markdown(table: dict, cases: list[str], fills: list[float], cells: list[int]) -> None:
+    """Per case: one row per fill, one column per grid: the largest exchange-step |F_x| / (m d)
+    and, after the slash, the first-contact peak; a failed run as 'failed at t'."""
+    for case in cases:
+        d, tau = CASES[case]
+        print(f"\n{case}: {d:g} m/s^2, {tau:g} s ramp; largest exchange-step |F_x| / (m_f d) / first-contact peak\n")
+        head = [f"{c:,} ({table[(case, fills[0], c)]['cells']:,})" if (case, fills[0], c) in table else f"{c:,}"
+                for c in cells]
+        print("| fill | " + " | ".join(head) + " |")
+        print("|---" * (len(cells) + 1) + "|")
+        for fill in fills:
+            row = []
+            for c in cells:
+                o = table.get((case, fill, c))
+                if o is None:
+                    row.append("–")
+                elif not o["completed"]:
+                    row.append("failed " + (o["failure"] or "").split(":")[0])
+                else:
+                    row.append(f"{o['peak']:.2f} / {o.get('contact_peak', math.nan):.2f}")
+            print(f"| {fill:.1%} | " + " | ".join(row) + " |")
 
 
 if __name__ == "__main__":

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -194,9 +195,27 @@ def check_restart(scenario, ck: Checkpoint) -> None:
         if new.get(key) != old.get(key):
             raise ScenarioError(key, new.get(key), f"differs from the checkpointed run's {old.get(key)!r} "
                                 f"(on --restart only {', '.join(RESTART_FREE)} may change)")
+    _check_consistent(scenario, ck)
     if int(round(scenario.run.end_time / scenario.run.exchange_step)) < ck.iteration:
         raise ScenarioError("run.end_time", scenario.run.end_time,
                             f"is before the checkpoint's time t = {ck.time:g} s")
+
+
+def _check_consistent(scenario, ck: Checkpoint) -> None:
+    """What a checkpoint says of itself must hold together (a file edited and its checksum
+    recomputed passes the checksum): iteration >= 0, time = iteration x run.exchange_step, and
+    every recorded series of one length, at most iteration + 1 samples."""
+    def bad(why: str) -> ScenarioError:
+        return ScenarioError("--restart", str(ck.path.parent), f"{FILENAME} {why}; run from the start")
+
+    dt = scenario.run.exchange_step
+    if ck.iteration < 0:
+        raise bad(f"has the iteration {ck.iteration} (< 0)")
+    if not math.isfinite(ck.time) or abs(ck.time - ck.iteration * dt) > 1e-9 * max(1.0, abs(ck.time)):
+        raise bad(f"has the time t = {ck.time!r} s, not its iteration {ck.iteration} x run.exchange_step {dt:g} s")
+    lengths = sorted({np.shape(v)[0] for v in (ck.record or {}).values() if isinstance(v, np.ndarray) and v.ndim})
+    if len(lengths) > 1 or (lengths and not 1 <= lengths[0] <= ck.iteration + 1):
+        raise bad(f"has recorded series of lengths {lengths} for {ck.iteration} exchange steps")
 
 
 class CheckpointWriter:

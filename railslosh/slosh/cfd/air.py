@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from . import balance as _balance
+from .bubbles import label_gas
 from .extrapolation import extrapolate
 from .momentum import fluid_faces, predict
 from .two_phase import TwoPhasePoisson, compressibility, correct_two_phase, masked_sum, pin_cell
@@ -53,6 +54,10 @@ class AirPhase:
         self.comp = np.zeros(s.grid.n)  # the gas's compressibility on A's diagonal (two_phase.compressibility)
         self.comp_on = False  # whether comp is in this sub-step's A (some gas cell)
         self.was = np.zeros(s.grid.n, np.uint8)  # the last sub-step's liquid mask
+        # gas regions (bubbles.label_gas): those holding less gas than gas_min_cells cells stay incompressible
+        self.lab = np.zeros(s.grid.n, np.int64)
+        self.stack = np.zeros(int(np.prod(s.grid.n)), np.int64)
+        self.min_cells = float(s.set.gas_min_cells)
         self.vel_l = tuple(np.zeros(q.shape) for q in s.vel)  # each phase's stencil velocities
         self.vel_g = tuple(np.zeros(q.shape) for q in s.vel)
         self.star_g = tuple(np.zeros(q.shape) for q in s.vel)
@@ -91,12 +96,23 @@ class AirPhase:
     def assemble(self, s: CFDSolver, dt: float) -> None:
         """The pressure problem on the open cells with the phases of the liquid mask; with a
         compressible gas its compressibility on the diagonal (from the last pressure), else
-        the pinned cell."""
+        the pinned cell. A gas region (connected through open faces) holding less gas than
+        ``gas_min_cells`` cells stays incompressible: such a pocket is not resolved, and as a
+        spring of a cell or two under an impact it rang at +-60 kPa and 350 m/s (98 %, 43,000
+        target cells: 5.4 m_f a, against 0.93 with the cut; docs/cfd.md)."""
         self.comp_on = False
         if self.compressible:
             scale = s.rho * s.grid.cell_volume / (dt * dt)
             total = compressibility(s.liquid, self.was, self.opened, s.f, s.vol, *s.fr, s.p, scale, s.set.gas_pressure,
                                     s.set.gas_gamma, self.comp)
+            if total > 0.0 and self.min_cells > 0.0:
+                n = label_gas(s.liquid, s.vol, *s.fr, self.lab, self.stack)
+                size = np.bincount(self.lab.ravel(), weights=((1.0 - s.f) * s.vol).ravel(), minlength=n + 1)
+                small = size < self.min_cells
+                small[0] = False
+                if small.any():
+                    self.comp[small[self.lab]] = 0.0
+                    total = float(self.comp.sum())
             self.comp_on = total > 0.0
         self.poisson.assemble(s.liquid, self.opened, s.f, s.nrm, s.alpha, s.fr, self.comp if self.comp_on else None)
 

@@ -44,7 +44,8 @@ class SolverSettings:
     air_compressible: bool = True
     gas_pressure: float = 101325.0  # p0, Pa (absolute): the gas pressure at the start
     gas_gamma: float = 1.4  # p V^gamma = const (1: isothermal)
-    gas_min_cells: float = 4.0  # bubbles below this many cell volumes keep their pressure
+    # adiabatic: bubbles below this many cell volumes keep their pressure; air: gas regions below it are incompressible
+    gas_min_cells: float = 4.0
     gas_theta_min: float = 0.05  # smallest interface distance with two bubble pressures (a film between is kicked)
     parallel_cells: int = 30000
     courant: str = "local"  # "local": max over cells of the cell's sum over d of |u_d| / h_d; "sum": sum of the maxima
