@@ -127,6 +127,14 @@ def _sweep_json(path: Path) -> dict:
         and "/" not in c["name"] and c["name"] not in ("", ".", "..")
         and ".." not in Path(c.get("dir", "")).parts and not Path(c.get("dir", "")).is_absolute()
         for c in cases)
+    if ok:  # the sweep writes each case into cases/<its name>: another folder is another case's results
+        names = [c["name"] for c in cases]
+        odd = next((c for c in cases if Path(c.get("dir", f"cases/{c['name']}")) != Path("cases") / c["name"]), None)
+        if odd is not None or len(set(names)) != len(names):
+            what = (f"case '{odd['name']}' points at '{odd['dir']}', not cases/{odd['name']}" if odd is not None
+                    else "a case name is listed twice")
+            raise ScenarioError(key, where, f"sweep.json is inconsistent ({what}): its results would show under "
+                                "the wrong name; re-run 'railslosh sweep STUDY.toml --out DIR'")
     if not ok or not isinstance(meta.get("grid", {}), dict):
         raise ScenarioError(key, where, "sweep.json is not a railslosh sweep index (expected a 'cases' list of "
                             "{name, dir} inside the folder); re-run 'railslosh sweep STUDY.toml --out DIR'")
@@ -361,11 +369,19 @@ def fig14(sw: Sweep, path: Path) -> Path | None:
 
 
 def write_report(sweep_dir: str | Path, out: str | Path | None = None) -> list[Path]:
-    """Write tables, figures and report.md for a sweep directory; return the paths."""
+    """Write tables, figures and report.md for a sweep directory; return the paths. ``out``
+    must not hold a run's or a sweep's results (the report's files would sit among them)."""
+    from .io.outdir import run_results, sweep_results
+
     sw = load_sweep(sweep_dir)
     if not sw.cases:
         raise ScenarioError("SWEEP_DIR", str(sweep_dir), "no case has results yet")
     o = Path(out) if out is not None else sw.path / "report"
+    if out is not None and o.is_dir():
+        found = run_results(o) + sweep_results(o)
+        if found:
+            raise ScenarioError("--out", str(o), f"holds the results of a run or sweep ({', '.join(found[:4])}); "
+                                "a report goes into a folder of its own: choose another directory")
     o.mkdir(parents=True, exist_ok=True)
     paths: list[Path] = []
 

@@ -145,3 +145,16 @@ def test_a_train_sweep_draws_only_what_its_runs_have(tmp_path, recwarn):
     md = (rep / "report.md").read_text()
     assert "Figure 12: slosh force and moment: not drawn" in md and "fig12_slosh_loads.png" not in md
     assert not [w for w in recwarn if "No artists with labels" in str(w.message)]
+    # issue #28: --out into another run's (here a case's) folder was written into without a word
+    case = next(p for p in (tmp_path / "sw" / "cases").iterdir() if p.is_dir())
+    before = sorted(q.name for q in case.iterdir())
+    assert main(["report", str(tmp_path / "sw"), "--out", str(case)]) == 2
+    assert sorted(q.name for q in case.iterdir()) == before
+    assert main(["report", str(tmp_path / "sw"), "--out", str(tmp_path / "sw")]) == 2  # the sweep's own folder
+    # a sweep.json edited so that one case's dir is the other's: refused, not shown under the wrong name
+    index = tmp_path / "sw" / "sweep.json"
+    meta = json.loads(index.read_text())
+    meta["cases"][1]["dir"] = meta["cases"][0]["dir"]
+    index.write_text(json.dumps(meta))
+    assert main(["report", str(tmp_path / "sw"), "--out", str(tmp_path / "rep2")]) == 2
+    assert not (tmp_path / "rep2").exists()
