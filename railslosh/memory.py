@@ -129,7 +129,26 @@ def available_bytes() -> float | None:
             free = room if free is None else min(free, room)
     except (OSError, ValueError):
         pass
+    try:  # an address-space limit (ulimit -v): what is left of it beyond this process's own size
+        import resource
+
+        soft = resource.getrlimit(resource.RLIMIT_AS)[0]
+        if soft != resource.RLIM_INFINITY:
+            size = float(Path("/proc/self/statm").read_text().split()[0]) * os.sysconf("SC_PAGE_SIZE")
+            room = float(soft) - size
+            free = room if free is None else min(free, room)
+    except (ImportError, OSError, ValueError, IndexError):
+        pass
     return free
+
+
+def cfd_vehicles(scenario: Any) -> int:
+    """How many CFD liquids a scenario holds: 1 for a single CFD wagon, in a train every tank
+    wagon whose slosh model (its own ``slosh_model``, else ``slosh.model``) is 'cfd'."""
+    if scenario.train.vehicles is None:
+        return int(scenario.slosh.model == "cfd")
+    return sum(1 for _, v in scenario.train.expanded()
+               if v.kind == "tank_wagon" and (v.slosh_model or scenario.slosh.model) == "cfd")
 
 
 def _gb(b: float) -> str:
@@ -140,8 +159,9 @@ def check_memory(scenario: Any, tank: Any = None, mirror: bool | None = None) ->
     """For a CFD scenario: a ScenarioError naming slosh.cell_size when the grid it gives has
     fewer than 1000 or more than 2e7 cells over the bounding box (slosh.cells' range), or naming
     slosh.cell_size / slosh.cells when the grid needs more memory than is free; the grid's size
-    otherwise. Other models: None."""
-    if scenario.slosh.model != "cfd":
+    otherwise. Other models: None. A train needs one grid per CFD wagon (``cfd_vehicles``)."""
+    count = cfd_vehicles(scenario)
+    if count == 0:
         return None
     g = cfd_grid(scenario, tank, mirror)
     sc = scenario.slosh
@@ -153,9 +173,12 @@ def check_memory(scenario: Any, tank: Any = None, mirror: bool | None = None) ->
         raise ScenarioError(key, value, f"gives {nx} x {ny} x {nz} = {g.box_cells:.3g} cells over the tank's "
                             f"bounding box ({' x '.join(f'{e:.3g}' for e in g.extent)} m); allowed: 1000 .. 2e7 "
                             f"cells, a cell size of about {lo:.3g} .. {hi:.3g} m")
-    need, free = g.bytes(), available_bytes()
+    need, free = count * g.bytes(), available_bytes()
     if free is not None and need > free:
         edge = (vol / g.box_cells) ** (1 / 3) * (need / free) ** (1 / 3)
-        raise ScenarioError(key, value, f"the CFD grid of {g.cells:.3g} cells needs {_gb(need)} of memory, "
-                            f"{_gb(free)} free; allowed: a grid that fits, e.g. slosh.cell_size >= {edge:.3g} m")
+        grids = f"{count} CFD wagons' grids of {g.cells:.3g} cells each need" if count > 1 else \
+            f"the CFD grid of {g.cells:.3g} cells needs"
+        raise ScenarioError(key, value, f"{grids} {_gb(need)} of memory, {_gb(free)} free; allowed: grids "
+                            f"that fit, e.g. slosh.cell_size >= {edge:.3g} m" + (" or fewer CFD wagons" if count > 1
+                                                                                   else ""))
     return g

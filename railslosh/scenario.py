@@ -478,6 +478,10 @@ def _error_from_validation(exc: ValidationError, data: dict) -> ScenarioError:
     return message(Scenario, exc.errors()[0])
 
 
+#: the most cases of one study (each is validated before anything runs: a few ms a case)
+MAX_CASES = 10_000
+#: the longest study or case name (it names a folder; a grid point's longer name is shortened with a digest)
+MAX_NAME = 100
 MAX_VALUE_CHARS = 100_000  # a --set value longer than this is refused (a profile of ~5,000 points fits)
 MAX_KEY_PARTS = 8  # the deepest setting is four parts deep (train.coupling.buffers...)
 
@@ -653,6 +657,16 @@ def reference_markdown() -> str:
         for fname, ff in entry.model_fields.items():
             out.append(f"| `{fname}` | {(ff.description or '').replace('|', '/')} |")
         out.append("")
+    from .memory import MAX_CELLS, MIN_CELLS
+
+    out += ["## Limits", "", "Inputs beyond these are refused with one line naming the setting (exit status 2):", "",
+            f"- a train: at most {MAX_VEHICLES} vehicles (the sum of `train.vehicles` counts);",
+            f"- a CFD grid: {MIN_CELLS:,} .. {MAX_CELLS:,} cells, and never more than the machine's memory holds "
+            "(the estimate of `railslosh/memory.py`, every CFD wagon of a train counted);",
+            f"- a study: at most {MAX_CASES:,} cases; study and case names at most {MAX_NAME} characters (a grid "
+            "point's longer name is shortened, with a digest of the rest);",
+            f"- `--set`: values of at most {MAX_VALUE_CHARS:,} characters, keys of at most {MAX_KEY_PARTS} parts.",
+            ""]
     return "\n".join(out) + "\n"
 
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 from conftest import one_line
@@ -216,3 +217,24 @@ def test_a_train_of_ten_thousand_vehicles_is_refused_before_set_up(tmp_path, cap
     err = one_line(capsys, _run(tmp_path, "examples/train.toml", "--set", f"train.vehicles=[{many}]"),
                    "train.vehicles", "10000 vehicles", "at most 400")
     assert "count': 200" not in err  # the check's own line, not the whole section
+
+
+def test_a_study_of_a_hundred_million_cases_is_refused_at_once(tmp_path, capsys):
+    """Issue #28: a grid of 1e8 cases hung --dry-run (every case is validated first)."""
+    vals = ", ".join(["0.5"] * 100)
+    keys = ("liquid.fill", "liquid.density", "liquid.viscosity", "run.end_time")
+    study = tmp_path / "big.toml"
+    study.write_text(f'base = "{Path(EXAMPLE).resolve()}"\n[sweep]\n' + "".join(f'"{k}" = [{vals}]\n' for k in keys))
+    one_line(capsys, main(["sweep", str(study), "--dry-run"]), "sweep", "100,000,000 cases", "at most 10,000")
+
+
+def test_long_case_names_are_refused_or_shortened(tmp_path, capsys):
+    """A 300-character case name is refused; many swept keys give a grid name that is shortened
+    (with a digest, so that the points stay apart) instead of 'File name too long'."""
+    from railslosh.sweep.study import _grid_names
+
+    study = tmp_path / "named.toml"
+    study.write_text(f'base = "{Path(EXAMPLE).resolve()}"\n[[case]]\nname = "{"a" * 300}"\n')
+    one_line(capsys, main(["sweep", str(study), "--dry-run"]), "case[0].name", "at most 100 characters")
+    names = [n for n, _ in _grid_names({f"section.a_rather_long_key_{i}": [1.0, 2.0] for i in range(12)})]
+    assert max(len(n) for n in names) == 100 and len(set(names)) == len(names) == 2**12

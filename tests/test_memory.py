@@ -41,8 +41,9 @@ def test_estimate_matches_traced_allocations():
     """Peak of the Python-visible allocations (numpy arrays) while building a CFD model and
     advancing it one exchange step, against the estimate (after a warm-up build, so that
     numba's compiled code is not counted)."""
-    _, model = build(_sc(cells=2000))
-    model.advance(0.01)
+    for gas in ("void", "air"):  # compile every kernel the traced runs use
+        _, model = build(_sc(cells=2000, gas=gas))
+        model.advance(0.01)
     for sym, gas in (("mirror", "void"), ("none", "void"), ("mirror", "air")):
         sc = _sc(cells=40000, symmetry=sym, gas=gas)
         est = memory.cfd_grid(sc).bytes()
@@ -102,3 +103,29 @@ def test_memory_needed_against_free(tmp_path, capsys, monkeypatch):
 def test_available_memory_is_positive():
     free = memory.available_bytes()
     assert free is None or free > 0
+
+
+def test_a_train_counts_every_cfd_wagon(monkeypatch):
+    """Issue #28: a 200-wagon CFD train passed the check of one grid and ended in a MemoryError;
+    every CFD wagon's grid counts, the vehicles' own slosh_model included."""
+    monkeypatch.setattr(memory, "available_bytes", lambda: 3.1e9)
+    sc = paper_scenario({"slosh": {"model": "mechanical", "cells": 200000},
+                         "train": {"vehicles": [{"kind": "tank_wagon", "count": 3},
+                                                {"kind": "tank_wagon", "count": 197, "slosh_model": "cfd"}]}})
+    assert memory.cfd_vehicles(sc) == 197
+    one = memory.cfd_grid(sc).bytes()
+    assert 197 * one > 3.1e9 > one  # one grid fits, the train's 197 do not
+    with pytest.raises(ScenarioError, match=r"197 CFD wagons' grids .* need .* 3\.1 GB free.*fewer CFD wagons"):
+        memory.check_memory(sc)
+
+
+def test_an_address_space_limit_is_memory_not_free():
+    """``ulimit -v``: the limit, less the process's own size, bounds what is free."""
+    import subprocess
+    import sys
+
+    code = ("import resource; resource.setrlimit(resource.RLIMIT_AS, (3 << 30, 3 << 30)); "
+            "from railslosh.memory import available_bytes; print(available_bytes())")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert 0 < float(out.stdout) < 3 * 2**30

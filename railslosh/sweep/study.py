@@ -10,14 +10,16 @@ docs/sweeps.md.
 from __future__ import annotations
 
 import copy
+import hashlib
 import itertools
+import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from ..errors import ScenarioError
-from ..scenario import Scenario, apply_overrides, flatten, read_toml, scenario_from_dict
+from ..scenario import MAX_CASES, MAX_NAME, Scenario, apply_overrides, flatten, read_toml, scenario_from_dict
 
 STUDY_KEYS = ("base", "name", "description", "scenario", "sweep", "case")
 _NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._+-]*$")
@@ -92,6 +94,8 @@ def _grid_names(grid: dict[str, list]) -> list[tuple[str, dict[str, Any]]]:
     for combo in itertools.product(*(list(enumerate(v)) for v in grid.values())):
         parts = [f"{lab}-{_fmt_value(v, i)}" for lab, (i, v) in zip(labels, combo, strict=True)]
         name = re.sub(r"[^A-Za-z0-9._+-]", "-", "_".join(parts))
+        if len(name) > MAX_NAME:  # many keys: the folder name's readable start and a digest of the rest
+            name = f"{name[:MAX_NAME - 9]}-{hashlib.sha1(name.encode()).hexdigest()[:8]}"
         out.append((name, {k: v for k, (_, v) in zip(grid, combo, strict=True)}))
     return out
 
@@ -148,15 +152,21 @@ def study_from_dict(raw: dict, path: Path, overrides: list[str] | None = None) -
     for k, v in grid.items():
         if not isinstance(v, list) or not v:
             raise ScenarioError(f"sweep.{k}", v, "expected a non-empty list of values")
-    specs: list[tuple[str, str, dict]] = [(n, "grid", o) for n, o in _grid_names(grid)]
+    size = math.prod(len(v) for v in grid.values()) if grid else 0
     explicit = raw.get("case", [])
+    if size + (len(explicit) if isinstance(explicit, list) else 0) > MAX_CASES:
+        raise ScenarioError("sweep", " x ".join(str(len(v)) for v in grid.values()) or len(explicit),
+                            f"gives {size + (len(explicit) if isinstance(explicit, list) else 0):,} cases; a study "
+                            f"runs at most {MAX_CASES:,} (split it into several)")
+    specs: list[tuple[str, str, dict]] = [(n, "grid", o) for n, o in _grid_names(grid)]
     if not isinstance(explicit, list) or not all(isinstance(c, dict) for c in explicit):
         raise ScenarioError("case", explicit, "expected [[case]] tables")
     for i, c in enumerate(explicit):
         name = c.get("name")
-        if not isinstance(name, str) or not _NAME_RE.match(name):
-            raise ScenarioError(f"case[{i}].name", name,
-                                "required: letters, digits and . _ + - (it names a directory)")
+        if not isinstance(name, str) or not _NAME_RE.match(name) or len(name) > MAX_NAME:
+            raise ScenarioError(f"case[{i}].name", name if not isinstance(name, str) else name[:60] + "...",
+                                f"required: letters, digits and . _ + - (it names a directory), at most {MAX_NAME} "
+                                "characters")
         specs.append((name, "case", flatten({k: v for k, v in c.items() if k != "name"}, where=f"case[{i}].")))
     if not specs:
         specs.append(("base", "case", {}))
@@ -187,9 +197,9 @@ def _study_name(raw: dict, path: Path) -> str:
     if "name" not in raw:
         return re.sub(r"[^A-Za-z0-9._+-]", "-", path.stem).lstrip(".-") or "study"
     name = raw["name"]
-    if not isinstance(name, str) or not _NAME_RE.match(name) or len(name) > 100:
+    if not isinstance(name, str) or not _NAME_RE.match(name) or len(name) > MAX_NAME:
         raise ScenarioError("name", name, "the study's name names its folder runs/<name>: letters, digits and "
-                            ". _ + - (not first), at most 100 characters; no '/' or '..'")
+                            f". _ + - (not first), at most {MAX_NAME} characters; no '/' or '..'")
     return name
 
 

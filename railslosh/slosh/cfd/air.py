@@ -26,7 +26,15 @@ from . import balance as _balance
 from .bubbles import label_gas
 from .extrapolation import extrapolate
 from .momentum import fluid_faces, predict
-from .two_phase import TwoPhasePoisson, compressibility, correct_two_phase, masked_sum, pin_cell
+from .two_phase import (
+    TwoPhasePoisson,
+    add_product,
+    compressibility,
+    correct_two_phase,
+    drop_small_regions,
+    masked_sum,
+    pin_cell,
+)
 
 if TYPE_CHECKING:
     from .solver import CFDSolver
@@ -107,12 +115,7 @@ class AirPhase:
                                     s.set.gas_gamma, self.comp)
             if total > 0.0 and self.min_cells > 0.0:
                 n = label_gas(s.liquid, s.vol, *s.fr, self.lab, self.stack)
-                size = np.bincount(self.lab.ravel(), weights=((1.0 - s.f) * s.vol).ravel(), minlength=n + 1)
-                small = size < self.min_cells
-                small[0] = False
-                if small.any():
-                    self.comp[small[self.lab]] = 0.0
-                    total = float(self.comp.sum())
+                total = drop_small_regions(self.lab, n, s.f, s.vol, self.min_cells, self.comp)
             self.comp_on = total > 0.0
         self.poisson.assemble(s.liquid, self.opened, s.f, s.nrm, s.alpha, s.fr, self.comp if self.comp_on else None)
 
@@ -120,7 +123,7 @@ class AirPhase:
         """b += c p^n: the backward-Euler history of the gas's compression (after the
         divergence's right-hand side, before the solve)."""
         if self.comp_on:
-            s.b += self.comp * s.p
+            add_product(s.b, self.comp, s.p)
 
     def residual_sum(self, s: CFDSolver) -> float:
         """The sum of the residual over the liquid cells, the pinned cell's share included:

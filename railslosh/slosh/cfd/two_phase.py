@@ -268,6 +268,41 @@ def compressibility(
     return part.sum()
 
 
+@njit(cache=True)
+def drop_small_regions(lab: np.ndarray, n: int, f: np.ndarray, vol: np.ndarray, min_cells: float,
+                       c: np.ndarray) -> float:
+    """c = 0 in the gas regions (labels 1..n of ``lab``, :func:`.bubbles.label_gas`) holding less
+    gas, sum (1 - f) vol, than ``min_cells`` cells: a pocket that small is not resolved and stays
+    incompressible. Returns the sum of c left."""
+    size = np.zeros(n + 1)
+    nx, ny, nz = lab.shape
+    for i in range(nx):
+        for j in range(ny):
+            for k in range(nz):
+                q = lab[i, j, k]
+                if q > 0:
+                    size[q] += (1.0 - f[i, j, k]) * vol[i, j, k]
+    total = 0.0
+    for i in range(nx):
+        for j in range(ny):
+            for k in range(nz):
+                q = lab[i, j, k]
+                if q > 0 and size[q] < min_cells:
+                    c[i, j, k] = 0.0
+                total += c[i, j, k]
+    return total
+
+
+@njit(cache=True, parallel=True)
+def add_product(b: np.ndarray, c: np.ndarray, p: np.ndarray) -> None:
+    """b += c p (no temporary)."""
+    nx, ny, nz = b.shape
+    for i in prange(nx):
+        for j in range(ny):
+            for k in range(nz):
+                b[i, j, k] += c[i, j, k] * p[i, j, k]
+
+
 def close_slivers(vol: np.ndarray, fr: tuple[np.ndarray, np.ndarray, np.ndarray], vol_min: float
                   ) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """Copies of the grid's open fractions with the cut cells below ``vol_min`` of a cell closed
