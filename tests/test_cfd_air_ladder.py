@@ -16,5 +16,5 @@ def test_the_coarsest_rung_completes_within_the_bounds(validation, case: str, fi
     out, h = validation("cfd_air_ladder").run(3000, fill, case, 8.0)
     assert out["completed"], out["failure"]
     assert len(h) == 800
-    assert out["peak"] < 2.0, out  # measured (compressible air): 1.34 .. 1.75 m_f d
+    assert out["peak"] < 2.0, out  # measured: 1.04 .. 1.75 m_f d (docs/cfd.md)
     assert abs(out["drift"]) < 1e-9, out

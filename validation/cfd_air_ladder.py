@@ -1,7 +1,7 @@
 """The two-phase air on a grid ladder (issue 26, items 2 and 4): every run must complete.
 
-The paper's tank (cylinder 12.5 m x R 1.285 m), water, `slosh.gas = "air"` (compressible, the
-default; ``--incompressible``: `slosh.gas_compressible = false`), prescribed
+The paper's tank (cylinder 12.5 m x R 1.285 m), water, `slosh.gas = "air"` (incompressible, the
+default; ``--compressible``: `slosh.gas_compressible = true`), prescribed
 braking from 5 m/s at a(t) = -d (1 - exp(-t / tau)) until the stop, exchange step 0.01 s:
 
 - ``braking``: d = 0.49 m/s^2, tau = 1 s (the interFoam comparison's case);
@@ -15,16 +15,17 @@ lost 95 % of that gas) and the peak |F_x|
 up to 1 s after it, the fastest face, the sub-steps and the liquid-volume drift (bound
 1e-9), and the wall time. Per fill and case, the first-contact peak's successive-grid
 changes, its observed order of convergence p from the three finest grids that completed
-(h ratio r varies: p from the fixed-point form of Roache's generalised Richardson, section
-5.4 of *Verification and Validation in Computational Science and Engineering*, 1998) and the
-Richardson estimate of the converged peak with the grid convergence index (GCI, safety
-factor 1.25) of the finest grid.
+(the ratio of cell sizes varies: p by the fixed-point iteration of Celik et al., J. Fluids
+Eng. 130, 078001, 2008) and, where p is a plausible order (0.5 .. 3), the Richardson estimate
+of the converged peak with the grid convergence index (GCI, safety factor 1.25) of the
+finest grid; and the three finest grids' mid-range and half-range, the spread that stands for
+the uncertainty where the changes are not monotone.
 
 Each run's line and history go to ``--save DIR`` (one JSON and one npz per run); a run
 already there is read back, not run again, so the ladder can be resumed or extended.
 
     python validation/cfd_air_ladder.py [--fill 0.90 0.95 0.956 0.98] [--case braking emergency]
-        [--cells 3000 12000 43000 80000 132352] [--end 8] [--save DIR] [--threads N] [--incompressible]
+        [--cells 3000 12000 43000 80000 132352] [--end 8] [--save DIR] [--threads N] [--compressible]
 """
 
 from __future__ import annotations
@@ -67,7 +68,7 @@ def _column_gas(s) -> np.ndarray:
     return ((s.vol > 0) * s.vol * (1.0 - s.f)).sum(axis=(1, 2))
 
 
-def run(cells: int, fill: float, case: str, end: float, compressible: bool = True) -> tuple[dict, np.ndarray]:
+def run(cells: int, fill: float, case: str, end: float, compressible: bool = False) -> tuple[dict, np.ndarray]:
     """One run: (its summary, its history rows (t, F_x, fastest face, sub-steps, the smallest
     fraction of a cross-section's gas at rest left))."""
     d, tau = CASES[case]
@@ -146,7 +147,7 @@ def main() -> None:
     ap.add_argument("--cells", type=int, nargs="+", default=[3000, 12000, 43000, 80000, 132352])
     ap.add_argument("--end", type=float, default=8.0)
     ap.add_argument("--save", default=None, help="directory for each run's summary and history")
-    ap.add_argument("--incompressible", action="store_true", help="slosh.gas_compressible = false")
+    ap.add_argument("--compressible", action="store_true", help="slosh.gas_compressible = true")
     ap.add_argument("--markdown", action="store_true", help="also print a Markdown table per case (docs/cfd.md)")
     ap.add_argument("--threads", type=int, default=0, help="Numba threads (0: Numba's default)")
     a = ap.parse_args()
@@ -164,12 +165,12 @@ def main() -> None:
         for fill in a.fill:
             done = []
             for cells in a.cells:
-                name = f"{case}_{fill:g}_{cells}_{a.end:g}" + ("_incompressible" if a.incompressible else "")
+                name = f"{case}_{fill:g}_{cells}_{a.end:g}" + ("_compressible" if a.compressible else "")
                 path = save / f"{name}.json" if save else None
                 if path is not None and path.exists():
                     out = json.loads(path.read_text())
                 else:
-                    out, h = run(cells, fill, case, a.end, not a.incompressible)
+                    out, h = run(cells, fill, case, a.end, a.compressible)
                     if path is not None:
                         np.save(save / f"{name}.npy", h)
                         tmp = path.with_suffix(".tmp")
@@ -193,9 +194,14 @@ def main() -> None:
                 msg = f"  {case} {fill:g}: first-contact peak / (m d) " + " / ".join(f"{q:.3f}" for q in pk)
                 msg += f"; successive grids {ch}"
                 if len(done) >= 3:
-                    rr = richardson([o["h"] for o in done[-3:]], pk[-3:])
+                    last = pk[-3:]
+                    mid, half = 0.5 * (max(last) + min(last)), 0.5 * (max(last) - min(last))
+                    msg += f"; three finest {mid:.3f} +- {half:.3f} ({half / mid:.1%})"
+                    rr = richardson([o["h"] for o in done[-3:]], last)
                     if rr is None:
-                        msg += "; the three finest not monotone: no observed order"
+                        msg += ", not monotone: no observed order"
+                    elif not 0.5 <= rr[0] <= 3.0:  # beyond any order the scheme has: scatter, not convergence
+                        msg += f", apparent order {rr[0]:.1f} (outside 0.5 .. 3: scatter, no estimate)"
                     else:
                         p, f0, gci = rr
                         msg += f"; observed order {p:.2f}, Richardson {f0:.3f}, GCI {gci:.1%}"

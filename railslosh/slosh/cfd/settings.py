@@ -40,8 +40,9 @@ class SolverSettings:
     # gas = "air": cells with less open volume than this (fraction of a cell) are left out of the flow
     # (the roof's slivers, two_phase.close_slivers; docs/cfd.md "The roof impact on finer grids")
     air_min_volume: float = 0.01
-    # gas = "air": the gas compressible (adiabatic, gas_pressure and gas_gamma; two_phase.compressibility)
-    air_compressible: bool = True
+    # gas = "air": the gas compressible (adiabatic, gas_pressure and gas_gamma; two_phase.compressibility;
+    # experimental: docs/cfd.md "The grid ladder")
+    air_compressible: bool = False
     gas_pressure: float = 101325.0  # p0, Pa (absolute): the gas pressure at the start
     gas_gamma: float = 1.4  # p V^gamma = const (1: isothermal)
     # adiabatic: bubbles below this many cell volumes keep their pressure; air: gas regions below it are incompressible
