@@ -281,9 +281,9 @@ def main(argv: list[str] | None = None) -> int:
     m.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     m.add_argument("--json", action="store_true", help="print JSON")
     m.set_defaults(func=cmd_modes)
-    from . import report, sweep
+    from . import compare, report, sweep
 
-    for mod in (sweep, report):  # commands that live beside the CLI
+    for mod in (sweep, report, compare):  # commands that live beside the CLI
         mod.add_parser(sub)
     args = ap.parse_args(argv)
     try:

@@ -48,6 +48,7 @@ from pathlib import Path
 from typing import Any
 
 from .errors import ScenarioError
+from .scenario import MAX_CELLS, MIN_CELLS  # the schema's slosh.cells range
 
 #: bytes per cell of the solved grid held by the CFD model (see the module docstring)
 HELD_BYTES_PER_CELL = 32 + 136 + 10 + 64 * 8 / 7 + 64 + 22
@@ -55,7 +56,6 @@ HELD_BYTES_PER_CELL = 32 + 136 + 10 + 64 * 8 / 7 + 64 + 22
 BYTES_PER_CELL = 370.0
 #: what slosh.gas = "air" adds per cell (see the module docstring)
 AIR_BYTES_PER_CELL = 16 * 8 + 7
-MIN_CELLS, MAX_CELLS = 1000, 20_000_000
 
 
 @dataclass(frozen=True)

@@ -478,6 +478,8 @@ def _error_from_validation(exc: ValidationError, data: dict) -> ScenarioError:
     return message(Scenario, exc.errors()[0])
 
 
+#: the range of a CFD grid's cells over the tank's bounding box (slosh.cells; slosh.cell_size is held to it)
+MIN_CELLS, MAX_CELLS = 1000, 20_000_000
 #: the most cases of one study (each is validated before anything runs: a few ms a case)
 MAX_CASES = 10_000
 #: the longest study or case name (it names a folder; a grid point's longer name is shortened with a digest)
@@ -657,8 +659,6 @@ def reference_markdown() -> str:
         for fname, ff in entry.model_fields.items():
             out.append(f"| `{fname}` | {(ff.description or '').replace('|', '/')} |")
         out.append("")
-    from .memory import MAX_CELLS, MIN_CELLS
-
     out += ["## Limits", "", "Inputs beyond these are refused with one line naming the setting (exit status 2):", "",
             f"- a train: at most {MAX_VEHICLES} vehicles (the sum of `train.vehicles` counts);",
             f"- a CFD grid: {MIN_CELLS:,} .. {MAX_CELLS:,} cells, and never more than the machine's memory holds "
