@@ -26,7 +26,7 @@ over the run; ``--figure`` draws F_x(t) / (m_f a) of every run. Not a test: it n
 OpenFOAM (``apt-get install openfoam``) and several minutes.
 
     python validation/openfoam_95.py [--fill 0.95] [--end 20] [--foam-cells 100x20 200x40]
-        [--sizes 0.1285 0.06425] [--cells] [--width 0.514] [--gas void adiabatic air mechanical]
+        [--sizes 0.1285 0.06425] [--cells] [--width 0.514] [--gas void adiabatic air air_compressible mechanical]
         [--work /tmp/of95] [--figure FILE] [--save FILE.npz] [--load FILE.npz ...]
 
 ``--load`` adds runs an earlier ``--save`` wrote (e.g. the interFoam grids, so that railslosh
@@ -202,8 +202,10 @@ def rail_run(cells: int | None, fill: float, end: float, gas: str, width: float 
     (rows t, reported F_x; m_f; wall s; diagnostics)."""
     grid = {"cells": cells} if cell_size is None else {"cell_size": cell_size}
     slosh = {"model": "mechanical"} if gas == "mechanical" else {"model": "cfd", "gas": gas, **grid}
+    if gas == "air_compressible":  # the two-phase air with its compressibility (slosh.gas_compressible)
+        slosh.update(gas="air", gas_compressible=True)
     sc = scenario_from_dict({
-        "tank": {"shape": "box", "length": L, "width": width, "height": H},
+        "tank": {"shape": "box", "length": L, "width": width, "height": H, "heads": "flat"},
         "liquid": {"fill": fill, "density": RHO_W, "viscosity": RHO_W * NU_W},
         "slosh": slosh,
         "run": {"mode": "prescribed", "end_time": end, "exchange_step": 0.01, "gravity": G},
@@ -234,7 +236,8 @@ def main() -> None:
     ap.add_argument("--width", type=float, default=4 * 0.1285,
                     help="railslosh box width, m (the flow is uniform across it; narrow keeps the cells few)")
     ap.add_argument("--gas", nargs="*", default=["void", "adiabatic", "air", "mechanical"],
-                    help="slosh.gas of the railslosh CFD runs; 'mechanical': the mechanical analogue instead")
+                    help="slosh.gas of the railslosh CFD runs; 'air_compressible': 'air' with gas_compressible = "
+                         "true; 'mechanical': the mechanical analogue instead")
     ap.add_argument("--work", default="/tmp/of95")
     ap.add_argument("--figure", default=None)
     ap.add_argument("--save", default=None, help="write every run's F_x / (m_f a) history to this .npz")

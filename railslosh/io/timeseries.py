@@ -9,6 +9,7 @@ dimensions (``ds.to_dataframe()`` would broadcast every variable over every dime
 
 from __future__ import annotations
 
+import contextlib
 import json
 from pathlib import Path
 
@@ -73,7 +74,14 @@ def write_netcdf(ds: xr.Dataset, path: Path) -> None:
     is made in memory and written with plain file I/O: HDF5 writing to a full disk (or past a
     file-size limit) crashed the process in its clean-up; a plain write raises OSError."""
     enc = {c: {"_FillValue": None} for c in ds.coords}
-    data = ds.to_netcdf(engine="h5netcdf", encoding=enc)
+    try:  # in a Dask worker xarray would take a distributed lock named after the in-memory target
+        import dask
+
+        local = dask.config.set(scheduler="synchronous")
+    except ImportError:
+        local = contextlib.nullcontext()
+    with local:
+        data = ds.to_netcdf(engine="h5netcdf", encoding=enc)
     with open(path, "wb") as fh:
         fh.write(data)
 
