@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from .errors import ScenarioError
-from .summary import SUMMARY, header
+from .summary import SUMMARY, check_summary, header
 
 #: the overlaid series: (variable, label, scale, unit shown); a variable over several vehicles
 #: or wheels is reduced per time (``_series``)
@@ -48,8 +48,9 @@ def _read_run(path: Path) -> tuple[dict, Any]:
         summary = json.loads(s.read_bytes().decode("utf-8"))
     except (OSError, ValueError) as exc:
         raise ScenarioError("RUN", str(path), f"summary.json is damaged ({type(exc).__name__})") from None
-    if not isinstance(summary, dict):
-        raise ScenarioError("RUN", str(path), "summary.json is not a railslosh summary (expected an object)")
+    bad = check_summary(summary)
+    if bad is not None:
+        raise ScenarioError("RUN", str(path), f"summary.json is damaged ({bad})")
     try:
         ds = xr.load_dataset(io.BytesIO(ts.read_bytes()), engine="h5netcdf")
     except Exception as exc:  # a truncated or foreign file: h5py raises several kinds

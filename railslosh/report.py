@@ -30,7 +30,7 @@ import numpy as np
 
 from .errors import ScenarioError
 from .scenario import Scenario, load_scenario
-from .summary import header
+from .summary import check_summary, header
 
 #: the paper's Table 2 and stopping times (section 5.1), by fill
 PAPER_TABLE2: dict[float, dict[str, float]] = {
@@ -71,7 +71,12 @@ class CaseData:
         if self._ds is None:
             import xarray as xr
 
-            self._ds = xr.load_dataset(self.folder / "timeseries.nc", engine="h5netcdf")
+            try:
+                self._ds = xr.load_dataset(self.folder / "timeseries.nc", engine="h5netcdf")
+            except Exception as exc:  # truncated or foreign: h5py and xarray raise several kinds
+                raise ScenarioError("SWEEP_DIR", str(self.folder.parent.parent),
+                                    f"case '{self.name}': timeseries.nc cannot be read ({type(exc).__name__}); delete "
+                                    "the case's folder and re-run the sweep (it resumes)") from None
         return self._ds
 
 
@@ -106,6 +111,10 @@ def load_sweep(path: str | Path) -> Sweep:
         except (OSError, ValueError):  # a damaged summary: the case has no usable results
             missing.append(c["name"])
             continue
+        bad = check_summary(summary)
+        if bad is not None:
+            raise ScenarioError("SWEEP_DIR", str(p), f"case '{c['name']}': summary.json is damaged ({bad}); "
+                                "delete the case's folder and re-run the sweep (it resumes)")
         cases.append(CaseData(c["name"], c.get("kind", "case"), c.get("overrides", {}),
                               c.get("status", ""), folder, summary, load_scenario(folder / "scenario.toml")))
     return Sweep(p, meta.get("name", p.name), meta.get("grid", {}), cases, missing)

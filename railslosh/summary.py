@@ -137,6 +137,26 @@ TRAIN_SWEEP_KEYS = ("slosh_model", "liquid_mass_kg", "train_stopping_distance_m"
                     "max_surface_rise_ratio", "wall_time_s")
 
 
+_TYPES = {"str": (str,), "int": (int,), "float": (int, float), "bool": (bool,), "list": (list,)}
+
+
+def check_summary(d: object) -> str | None:
+    """What is wrong with a summary.json read back (a dict whose keys of ``SUMMARY`` hold their
+    type or null), in words; None when nothing is."""
+    if not isinstance(d, dict):
+        return f"not a railslosh summary (a JSON {type(d).__name__}, not an object)"
+    for k in SUMMARY:
+        v = d.get(k.key)
+        if v is None:
+            continue
+        ok = isinstance(v, _TYPES[k.type]) and (k.type == "bool" or not isinstance(v, bool))
+        if ok and k.type == "float" and not np.isfinite(float(v)):
+            ok = False
+        if not ok:
+            return f"'{k.key}' holds {v!r:.40}, not a {k.type}"
+    return None
+
+
 def header(key: str) -> str:
     """A column header: 'label [unit]'."""
     k = KEYS[key]

@@ -153,8 +153,19 @@ def test_a_train_sweep_draws_only_what_its_runs_have(tmp_path, recwarn):
     assert main(["report", str(tmp_path / "sw"), "--out", str(tmp_path / "sw")]) == 2  # the sweep's own folder
     # a sweep.json edited so that one case's dir is the other's: refused, not shown under the wrong name
     index = tmp_path / "sw" / "sweep.json"
-    meta = json.loads(index.read_text())
+    original = index.read_text()
+    meta = json.loads(original)
     meta["cases"][1]["dir"] = meta["cases"][0]["dir"]
     index.write_text(json.dumps(meta))
     assert main(["report", str(tmp_path / "sw"), "--out", str(tmp_path / "rep2")]) == 2
     assert not (tmp_path / "rep2").exists()
+    index.write_text(original)
+    # a case summary edited to hold a string for a number, or a truncated timeseries.nc: one line, exit 2
+    summary = case / "summary.json"
+    good = summary.read_text()
+    summary.write_text(json.dumps(json.loads(good) | {"max_deceleration_m_s2": "fast"}))
+    assert main(["report", str(tmp_path / "sw"), "--out", str(tmp_path / "rep3")]) == 2
+    summary.write_text(good)
+    nc = case / "timeseries.nc"
+    nc.write_bytes(nc.read_bytes()[:2000])
+    assert main(["report", str(tmp_path / "sw"), "--out", str(tmp_path / "rep4")]) == 2
