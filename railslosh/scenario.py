@@ -557,32 +557,7 @@ def scenario_from_dict(data: dict) -> Scenario:
     if sc.slosh.gas == "air" and sc.slosh.gas_density >= sc.liquid.density:
         raise ScenarioError("slosh.gas_density", sc.slosh.gas_density,
                             f"must be below liquid.density = {sc.liquid.density:g} kg/m^3 (gas = 'air')")
-    _check_brake_kind(sc, data.get("brake"))
     return sc
-
-
-#: the brake settings only one kind reads (brake.kind); the others are every kind's
-TORQUE_ONLY = ("torque_max", "torque_per", "ramp_time")
-PNEUMATIC_ONLY = ("release_time_P", "release_time_G", "wsp", "wsp_slip", "wsp_reapply_slip", "wsp_dump_time",
-                  "wsp_reapply_time", "wsp_min_speed", "position", "fill_time_P", "fill_time_G", "cylinder_pressure",
-                  "cylinder_area", "return_spring_force", "rigging_ratio", "rigging_efficiency", "blocks_per_wheel",
-                  "friction", "friction_coefficient", "disc_radius", "fill_law", "dead_time", "load_mode",
-                  "empty_pressure", "changeover_mass", "loaded_mass")
-
-
-def _check_brake_kind(sc: Scenario, given: Any) -> None:
-    """A brake setting of the other kind that the scenario gives (not its preset) with a value
-    other than its default would be ignored without a word: refused, naming it. Defaults pass,
-    so ``railslosh show-defaults > my.toml`` runs with either kind."""
-    if not isinstance(given, dict):
-        return
-    other = PNEUMATIC_ONLY if sc.brake.kind == "torque" else TORQUE_ONLY
-    default = BrakeConfig()
-    for key in other:
-        if key in given and getattr(sc.brake, key) != getattr(default, key):
-            raise ScenarioError(f"brake.{key}", getattr(sc.brake, key),
-                                f"is read only by brake.kind = '{'pneumatic' if sc.brake.kind == 'torque' else 'torque'}'"
-                                f", and this brake is '{sc.brake.kind}': remove it, or set brake.kind")
 
 
 def load_scenario(path: str | Path | None = None, overrides: list[str] | None = None) -> Scenario:

@@ -238,20 +238,3 @@ def test_long_case_names_are_refused_or_shortened(tmp_path, capsys):
     one_line(capsys, main(["sweep", str(study), "--dry-run"]), "case[0].name", "at most 100 characters")
     names = [n for n, _ in _grid_names({f"section.a_rather_long_key_{i}": [1.0, 2.0] for i in range(12)})]
     assert max(len(n) for n in names) == 100 and len(set(names)) == len(names) == 2**12
-
-
-def test_a_brake_setting_of_the_other_kind_is_refused_unless_it_is_its_default(tmp_path, capsys):
-    """Issue #28: keys of another kind were ignored without a word. The paper's brake is the
-    torque law: a cylinder pressure there, or a torque with the pneumatic brake, is refused;
-    the defaults of the other kind pass, so show-defaults' file runs as written."""
-    one_line(capsys, _run(tmp_path, EXAMPLE, "--set", "brake.cylinder_pressure=3e5"),
-             "brake.cylinder_pressure", "brake.kind = 'pneumatic'", "this brake is 'torque'")
-    one_line(capsys, _run(tmp_path, EXAMPLE, "--set", "brake.kind=pneumatic", "--set", "brake.torque_max=3000"),
-             "brake.torque_max", "brake.kind = 'torque'")
-    assert main(["show-defaults"]) == 0
-    defaults = tmp_path / "defaults.toml"
-    defaults.write_text(capsys.readouterr().out)
-    from railslosh.scenario import load_scenario
-
-    sc = load_scenario(defaults)  # every torque key at its default beside the pneumatic brake
-    assert sc.brake.kind == "pneumatic" and sc.brake.torque_max == 2000.0
