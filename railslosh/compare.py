@@ -145,19 +145,18 @@ def figure(names: list[str], datasets: list[Any], path: Path) -> Path | None:
     return path
 
 
-def compare(runs: list[str | Path], out: str | Path) -> list[Path]:
-    """Write the comparison of ``runs`` (two or more run directories) into ``out``; the paths."""
+def compare(runs: list[str | Path], out: str | Path) -> tuple[list[Path], list[str], list[list[str]]]:
+    """Write the comparison of ``runs`` (two or more run directories) into ``out``: the paths
+    written, the runs' names and the table's rows."""
     from .io.atomic import atomic_text
-    from .io.outdir import run_results, sweep_results
+    from .io.outdir import refuse_results
 
     if len(runs) < 2:
         raise ScenarioError("RUN", [str(r) for r in runs], "give two or more run directories to compare")
     paths = [Path(r) for r in runs]
     read = [_read_run(p) for p in paths]
     o = Path(out)
-    if o.is_dir() and (run_results(o) or sweep_results(o)):
-        raise ScenarioError("--out", str(o), "holds the results of a run or sweep; a comparison goes into a "
-                            "folder of its own: choose another directory")
+    refuse_results(o, "--out", "a comparison")
     names = [p.resolve().name or str(p) for p in paths]
     names = [n if names.count(n) == 1 else f"{n} ({i + 1})" for i, n in enumerate(names)]
     table = rows([s for s, _ in read])
@@ -174,23 +173,21 @@ def compare(runs: list[str | Path], out: str | Path) -> list[Path]:
     fig = figure(names, [ds for _, ds in read], o / "compare.png")
     if fig is not None:
         written.append(fig)
-    return written
+    return written, names, table
 
 
 def cmd_compare(args: Any) -> int:
     """``railslosh compare``: write the comparison; print the rows whose values differ."""
-    paths = compare(args.runs, args.out)
+    paths, names, table = compare(args.runs, args.out)
     if not args.quiet:
         from rich.console import Console
         from rich.markup import escape
         from rich.table import Table
 
-        read = [_read_run(Path(r))[0] for r in args.runs]
         tab = Table(title="railslosh compare (rows that differ)")
-        names = [Path(r).resolve().name for r in args.runs]
         for h in ["quantity", *names, *(f"− {names[0]}" for _ in names[1:])]:
             tab.add_column(escape(h))
-        for r in rows(read):
+        for r in table:
             if len(set(r[1:1 + len(names)])) > 1:
                 tab.add_row(*(escape(c) for c in r))  # "[m/s²]" is a unit, not rich markup
         Console(stderr=False).print(tab)

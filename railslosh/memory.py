@@ -36,7 +36,8 @@ The two-phase air (``slosh.gas = "air"``) holds more: each phase's stencil veloc
 gas's predicted velocities (3 x 3 faces), the face densities (3 faces), the gas fraction and
 the gas's compressibility, its regions' labels and their flood fill's stack -- 16 x 8 B; each
 phase's fluid faces and the last liquid mask -- 7 x 1 B: 135 B per cell,
-``AIR_BYTES_PER_CELL``.
+``AIR_BYTES_PER_CELL`` (the compressibility's four arrays, 25 B, are allocated only with
+``slosh.gas_compressible``; the estimate counts them always).
 """
 
 from __future__ import annotations

@@ -380,17 +380,14 @@ def fig14(sw: Sweep, path: Path) -> Path | None:
 def write_report(sweep_dir: str | Path, out: str | Path | None = None) -> list[Path]:
     """Write tables, figures and report.md for a sweep directory; return the paths. ``out``
     must not hold a run's or a sweep's results (the report's files would sit among them)."""
-    from .io.outdir import run_results, sweep_results
+    from .io.outdir import refuse_results
 
     sw = load_sweep(sweep_dir)
     if not sw.cases:
         raise ScenarioError("SWEEP_DIR", str(sweep_dir), "no case has results yet")
     o = Path(out) if out is not None else sw.path / "report"
-    if out is not None and o.is_dir():
-        found = run_results(o) + sweep_results(o)
-        if found:
-            raise ScenarioError("--out", str(o), f"holds the results of a run or sweep ({', '.join(found[:4])}); "
-                                "a report goes into a folder of its own: choose another directory")
+    if out is not None:
+        refuse_results(o, "--out", "a report")
     o.mkdir(parents=True, exist_ok=True)
     paths: list[Path] = []
 

@@ -33,34 +33,23 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-from railslosh.build import build
-from railslosh.errors import NumericalError
-from railslosh.scenario import scenario_from_dict
-from railslosh.slosh.base import TankMotion, TankState
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # the sibling script, also when loaded by path
+from cfd_loads_balance import Braking, G  # noqa: E402  (a(t) = -d (1 - exp(-t / tau)) while v > 0)
 
-G = 9.81
+from railslosh.build import build  # noqa: E402
+from railslosh.errors import NumericalError  # noqa: E402
+from railslosh.scenario import scenario_from_dict  # noqa: E402
+from railslosh.slosh.base import TankMotion  # noqa: E402
+
 CASES = {"braking": (0.49, 1.0), "emergency": (1.5, 0.5)}  # d (m/s^2), tau (s)
 V0 = 5.0
 DT = 0.01
-
-
-class Braking:
-    """a(t) = -d (1 - exp(-t / tau)) while v > 0, then 0."""
-
-    def __init__(self, d: float, tau: float) -> None:
-        self.d, self.tau = d, tau
-        t = np.linspace(0.0, 10.0 * (tau + V0 / d) + 1.0, 400001)
-        v = V0 - d * (t - tau * (1.0 - np.exp(-t / tau)))
-        self.t_stop = float(np.interp(0.0, -v, t))
-
-    def state(self, t: float) -> TankState:
-        a = self.d * (1.0 - math.exp(-t / self.tau)) if t < self.t_stop else 0.0
-        return TankState(np.array([a, 0.0, G]), np.zeros(3), np.zeros(3))
 
 
 def _column_gas(s) -> np.ndarray:
@@ -81,7 +70,7 @@ def run(cells: int, fill: float, case: str, end: float, compressible: bool = Fal
     })
     model = build(sc)[1].slosh
     s = model.solver
-    mo = Braking(d, tau)
+    mo = Braking(V0, d, tau)
     t_wall = time.perf_counter()
     model.initialize(mo.state(0.0))
     gas0 = _column_gas(s)

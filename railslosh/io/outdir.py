@@ -92,6 +92,15 @@ def run_results(folder: Path) -> list[str]:
     return names
 
 
+def refuse_results(folder: Path, key: str, what: str) -> None:
+    """A ScenarioError naming ``key`` when ``folder`` holds a run's or a sweep's results: ``what``
+    (a report, a comparison) goes into a folder of its own."""
+    found = run_results(folder) + sweep_results(folder) if folder.is_dir() else []
+    if found:
+        raise ScenarioError(key, str(folder), f"holds the results of a run or sweep ({', '.join(found[:4])}); "
+                            f"{what} goes into a folder of its own: choose another directory")
+
+
 def sweep_results(folder: Path) -> list[str]:
     """The names of a sweep's files in ``folder`` (its tables and ``cases/``)."""
     names = [n for n in SWEEP_FILES if (folder / n).is_file()]

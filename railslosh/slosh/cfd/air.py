@@ -59,13 +59,14 @@ class AirPhase:
                                        theta_min=s.set.theta_min)
         self.fg = np.zeros(s.grid.n)  # the gas fraction (the gas's momentum)
         self.compressible = bool(s.set.air_compressible)
-        self.comp = np.zeros(s.grid.n)  # the gas's compressibility on A's diagonal (two_phase.compressibility)
         self.comp_on = False  # whether comp is in this sub-step's A (some gas cell)
-        self.was = np.zeros(s.grid.n, np.uint8)  # the last sub-step's liquid mask
-        # gas regions (bubbles.label_gas): those holding less gas than gas_min_cells cells stay incompressible
-        self.lab = np.zeros(s.grid.n, np.int64)
-        self.stack = np.zeros(int(np.prod(s.grid.n)), np.int64)
         self.min_cells = float(s.set.gas_min_cells)
+        n = s.grid.n if self.compressible else (1, 1, 1)  # the compressible gas's arrays only where it is used
+        self.comp = np.zeros(n)  # the gas's compressibility on A's diagonal (two_phase.compressibility)
+        self.was = np.zeros(n, np.uint8)  # the last sub-step's liquid mask
+        # gas regions (bubbles.label_gas): those holding less gas than gas_min_cells cells stay incompressible
+        self.lab = np.zeros(n, np.int64)
+        self.stack = np.zeros(int(np.prod(n)), np.int64)
         self.vel_l = tuple(np.zeros(q.shape) for q in s.vel)  # each phase's stencil velocities
         self.vel_g = tuple(np.zeros(q.shape) for q in s.vel)
         self.star_g = tuple(np.zeros(q.shape) for q in s.vel)
@@ -98,8 +99,10 @@ class AirPhase:
             np.copyto(s.star[d], self.star_g[d], where=self.mask_g[d].view(bool))
 
     def keep_mask(self, s: CFDSolver) -> None:
-        """Before the sub-step's new liquid mask: keep the last one (the cells that turn gas)."""
-        np.copyto(self.was, s.liquid)
+        """Before the sub-step's new liquid mask: keep the last one (the cells that turn gas;
+        only the compressible gas reads it)."""
+        if self.compressible:
+            np.copyto(self.was, s.liquid)
 
     def assemble(self, s: CFDSolver, dt: float) -> None:
         """The pressure problem on the open cells with the phases of the liquid mask; with a

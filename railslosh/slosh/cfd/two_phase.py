@@ -25,7 +25,7 @@ middle (in the gas of any tank that is not full). The multigrid of :mod:`.multig
 preconditions the CG as for the void; its coarse faces sum the fine coefficients, jumps
 included.
 
-With a compressible gas (``SolverSettings.air_compressible``, the default) each open gas cell
+With a compressible gas (``SolverSettings.air_compressible``, opt-in) each open gas cell
 obeys the adiabatic continuity D u = -(V_g / (gamma p)) dp/dt (p absolute, V_g its gas):
 backward Euler adds c = rho_l V_g / (gamma p dt^2) to A's diagonal and c p^n to the right
 side, (A + C) p = -(rho_l / dt) D u* + C p^n (:func:`compressibility`). A then has no null
@@ -41,6 +41,7 @@ from numba import njit, prange
 from .grid import drop_slivers
 from .multigrid import Poisson
 from .projection import _lower, assemble_cells, face_phases
+from .repair import _open_nb
 from .vof import EPS_F
 
 
@@ -183,34 +184,6 @@ def wall_floor(
             floor[m] = v if v != 0.0 else 1e-300
 
 
-@njit(cache=True, inline="always")
-def _open_nb(cc: np.ndarray, ax: np.ndarray, ay: np.ndarray, az: np.ndarray, i: int, j: int, k: int,
-             e: int) -> tuple[bool, int, int, int]:
-    """(open, a, b, c): neighbour e (0..5: -x, +x, -y, +y, -z, +z) of (i, j, k) and whether the
-    face between them is open."""
-    n = cc.shape
-    a, b, c = i, j, k
-    if e == 0:
-        a -= 1
-        ok = a >= 0 and ax[i, j, k] > 0.0
-    elif e == 1:
-        a += 1
-        ok = a < n[0] and ax[a, j, k] > 0.0
-    elif e == 2:
-        b -= 1
-        ok = b >= 0 and ay[i, j, k] > 0.0
-    elif e == 3:
-        b += 1
-        ok = b < n[1] and ay[i, b, k] > 0.0
-    elif e == 4:
-        c -= 1
-        ok = c >= 0 and az[i, j, k] > 0.0
-    else:
-        c += 1
-        ok = c < n[2] and az[i, j, c] > 0.0
-    return ok, a, b, c
-
-
 @njit(cache=True, parallel=True)
 def compressibility(
     cc: np.ndarray,
@@ -251,12 +224,12 @@ def compressibility(
                     continue
                 vg = (1.0 - f[i, j, k]) * vol[i, j, k]
                 for e in range(6):
-                    ok, a, b, d = _open_nb(cc, ax, ay, az, i, j, k, e)
+                    a, b, d, ok = _open_nb(i, j, k, e, ax, ay, az)
                     if not ok or not cc[a, b, d] or f[a, b, d] >= 1.0:
                         continue
                     m = 0  # the liquid neighbour's open gas neighbours
                     for e2 in range(6):
-                        ok2, a2, b2, d2 = _open_nb(cc, ax, ay, az, a, b, d, e2)
+                        a2, b2, d2, ok2 = _open_nb(a, b, d, e2, ax, ay, az)
                         if ok2 and not cc[a2, b2, d2]:
                             m += 1
                     vg += (1.0 - f[a, b, d]) * vol[a, b, d] / m
