@@ -99,3 +99,31 @@ def test_a_pocket_compressed_to_two_thirds_follows_the_adiabat(dt: float) -> Non
     # continuity cannot compress)
     assert ratio.min() > 0.975 and ratio.max() < 1.01
     assert abs(s.diagnostics()["liquid_volume_drift_rel"]) < 1e-12
+
+
+def test_small_pockets_stiffen_continuously_through_the_bound() -> None:
+    """Issue #26: a gas region below gas_min_cells was switched to incompressible in one
+    sub-step, and a pocket of 3-5 cells at 9-12 kPa crossing the bound spiked the roof impact
+    (3.3 m_f a, 98 %, 132,352 target cells). With the ramp a region of G cells of gas keeps
+    (G - min) / ramp of its compressibility: three regions of 3, 6 and 9.5 cells of gas
+    (min 4, ramp 4) keep 0, 1/2 and all of it; without the ramp the 6-cell one keeps all."""
+    from railslosh.slosh.cfd.two_phase import drop_small_regions
+
+    lab = np.zeros((10, 2, 1), np.int32)
+    f = np.zeros(lab.shape)
+    lab[0:3, 0, 0] = 1    # 3 cells of gas
+    lab[0:6, 1, 0] = 2    # 6
+    lab[3:10, 0, 0] = 3   # 7 cells here and 4 below, 3 of them half full: 11 - 1.5 = 9.5 cells of gas
+    lab[6:10, 1, 0] = 3
+    f[6:9, 1, 0] = 0.5
+    vol = np.ones(lab.shape)
+    c0 = np.full(lab.shape, 2.0)
+    c = c0.copy()
+    total = drop_small_regions(lab, 3, f, vol, 4.0, c, 4.0)
+    share = {1: 0.0, 2: 0.5, 3: 1.0}
+    for q, w in share.items():
+        assert np.all(c[lab == q] == pytest.approx(w * 2.0)), q
+    assert total == pytest.approx(c.sum())
+    switch = c0.copy()
+    drop_small_regions(lab, 3, f, vol, 4.0, switch, 0.0)
+    assert np.all(switch[lab == 1] == 0.0) and np.all(switch[lab == 2] == 2.0)

@@ -1,7 +1,7 @@
 """The two-phase air on a grid ladder (issue 26, items 2 and 4): every run must complete.
 
-The paper's tank (cylinder 12.5 m x R 1.285 m), water, `slosh.gas = "air"` (incompressible, the
-default; ``--compressible``: `slosh.gas_compressible = true`), prescribed
+The paper's tank (cylinder 12.5 m x R 1.285 m), water, `slosh.gas = "air"` (compressible in
+sealed pockets, the default; ``--incompressible``: `slosh.gas_compressible = false`), prescribed
 braking from 5 m/s at a(t) = -d (1 - exp(-t / tau)) until the stop, exchange step 0.01 s:
 
 - ``braking``: d = 0.49 m/s^2, tau = 1 s (the interFoam comparison's case);
@@ -25,7 +25,7 @@ Each run's line and history go to ``--save DIR`` (one JSON and one npz per run);
 already there is read back, not run again, so the ladder can be resumed or extended.
 
     python validation/cfd_air_ladder.py [--fill 0.90 0.95 0.956 0.98] [--case braking emergency]
-        [--cells 3000 12000 43000 80000 132352] [--end 8] [--save DIR] [--threads N] [--compressible]
+        [--cells 3000 12000 43000 80000 132352] [--end 8] [--save DIR] [--threads N] [--incompressible]
 """
 
 from __future__ import annotations
@@ -57,7 +57,7 @@ def _column_gas(s) -> np.ndarray:
     return ((s.vol > 0) * s.vol * (1.0 - s.f)).sum(axis=(1, 2))
 
 
-def run(cells: int, fill: float, case: str, end: float, compressible: bool = False) -> tuple[dict, np.ndarray]:
+def run(cells: int, fill: float, case: str, end: float, compressible: bool = True) -> tuple[dict, np.ndarray]:
     """One run: (its summary, its history rows (t, F_x, fastest face, sub-steps, the smallest
     fraction of a cross-section's gas at rest left))."""
     d, tau = CASES[case]
@@ -136,8 +136,10 @@ def main() -> None:
     ap.add_argument("--cells", type=int, nargs="+", default=[3000, 12000, 43000, 80000, 132352])
     ap.add_argument("--end", type=float, default=8.0)
     ap.add_argument("--save", default=None, help="directory for each run's summary and history")
-    ap.add_argument("--compressible", action="store_true", help="slosh.gas_compressible = true")
-    ap.add_argument("--markdown", action="store_true", help="also print a Markdown table per case (docs/cfd.md)")
+    ap.add_argument("--incompressible", action="store_true", help="slosh.gas_compressible = false")
+    ap.add_argument("--compressible", action="store_true", help="the default (kept for the journal's commands)")
+    ap.add_argument("--markdown", action="store_true",
+                    help="also print a Markdown table per case (docs/cfd-journal.md)")
     ap.add_argument("--threads", type=int, default=0, help="Numba threads (0: Numba's default)")
     a = ap.parse_args()
     if a.threads:
@@ -154,12 +156,12 @@ def main() -> None:
         for fill in a.fill:
             done = []
             for cells in a.cells:
-                name = f"{case}_{fill:g}_{cells}_{a.end:g}" + ("_compressible" if a.compressible else "")
+                name = f"{case}_{fill:g}_{cells}_{a.end:g}" + ("" if a.incompressible else "_compressible")
                 path = save / f"{name}.json" if save else None
                 if path is not None and path.exists():
                     out = json.loads(path.read_text())
                 else:
-                    out, h = run(cells, fill, case, a.end, a.compressible)
+                    out, h = run(cells, fill, case, a.end, not a.incompressible)
                     if path is not None:
                         np.save(save / f"{name}.npy", h)
                         tmp = path.with_suffix(".tmp")

@@ -61,6 +61,7 @@ class AirPhase:
         self.compressible = bool(s.set.air_compressible)
         self.comp_on = False  # whether comp is in this sub-step's A (some gas cell)
         self.min_cells = float(s.set.gas_min_cells)
+        self.ramp_cells = float(s.set.gas_ramp_cells)
         n = s.grid.n if self.compressible else (1, 1, 1)  # the compressible gas's arrays only where it is used
         self.comp = np.zeros(n)  # the gas's compressibility on A's diagonal (two_phase.compressibility)
         self.was = np.zeros(n, np.uint8)  # the last sub-step's liquid mask
@@ -98,27 +99,29 @@ class AirPhase:
         for d in range(3):
             np.copyto(s.star[d], self.star_g[d], where=self.mask_g[d].view(bool))
 
-    def keep_mask(self, s: CFDSolver) -> None:
+    def keep_mask(self, s: CFDSolver, rest: bool = False) -> None:
         """Before the sub-step's new liquid mask: keep the last one (the cells that turn gas;
-        only the compressible gas reads it)."""
-        if self.compressible:
+        only the compressible gas reads it; ``rest``: the rest state's projection, incompressible)."""
+        if self.compressible and not rest:
             np.copyto(self.was, s.liquid)
 
-    def assemble(self, s: CFDSolver, dt: float) -> None:
+    def assemble(self, s: CFDSolver, dt: float, rest: bool = False) -> None:
         """The pressure problem on the open cells with the phases of the liquid mask; with a
         compressible gas its compressibility on the diagonal (from the last pressure), else
         the pinned cell. A gas region (connected through open faces) holding less gas than
         ``gas_min_cells`` cells stays incompressible: such a pocket is not resolved, and as a
         spring of a cell or two under an impact it rang at +-60 kPa and 350 m/s (98 %, 43,000
-        target cells: 5.4 m_f a, against 0.93 with the cut; docs/cfd.md)."""
+        target cells: 5.4 m_f a, against 0.93 with the cut; docs/cfd-journal.md). ``rest``: the
+        rest state's projection (:meth:`.CFDSolver.equilibrate`), whose gas is the incompressible
+        one at gauge 0 in the pinned cell."""
         self.comp_on = False
-        if self.compressible:
+        if self.compressible and not rest:
             scale = s.rho * s.grid.cell_volume / (dt * dt)
             total = compressibility(s.liquid, self.was, self.opened, s.f, s.vol, *s.fr, s.p, scale, s.set.gas_pressure,
                                     s.set.gas_gamma, self.comp)
             if total > 0.0 and self.min_cells > 0.0:
                 n = label_gas(s.liquid, s.vol, *s.fr, self.lab, self.stack)
-                total = drop_small_regions(self.lab, n, s.f, s.vol, self.min_cells, self.comp)
+                total = drop_small_regions(self.lab, n, s.f, s.vol, self.min_cells, self.comp, self.ramp_cells)
             self.comp_on = total > 0.0
         self.poisson.assemble(s.liquid, self.opened, s.f, s.nrm, s.alpha, s.fr, self.comp if self.comp_on else None)
 

@@ -38,15 +38,18 @@ class SolverSettings:
     gas: str = "void"
     gas_density: float = 1.204  # kg/m^3, gas = "air": the gas's density (air at 20 C, 1 atm)
     # gas = "air": cells with less open volume than this (fraction of a cell) are left out of the flow
-    # (the roof's slivers, two_phase.close_slivers; docs/cfd.md "The roof impact on finer grids")
+    # (the roof's slivers, two_phase.close_slivers; docs/cfd.md "The roof's sliver cells")
     air_min_volume: float = 0.01
     # gas = "air": the gas compressible (adiabatic, gas_pressure and gas_gamma; two_phase.compressibility;
-    # experimental: docs/cfd.md "The grid ladder")
-    air_compressible: bool = False
+    # the grid ladder: docs/cfd-journal.md)
+    air_compressible: bool = True
     gas_pressure: float = 101325.0  # p0, Pa (absolute): the gas pressure at the start
     gas_gamma: float = 1.4  # p V^gamma = const (1: isothermal)
     # adiabatic: bubbles below this many cell volumes keep their pressure; air: gas regions below it are incompressible
     gas_min_cells: float = 4.0
+    # air, compressible: regions of gas_min_cells .. gas_min_cells + gas_ramp_cells cells of gas keep a linearly
+    # rising share of their compressibility (0: the bound is a switch; two_phase.drop_small_regions)
+    gas_ramp_cells: float = 4.0
     gas_theta_min: float = 0.05  # smallest interface distance with two bubble pressures (a film between is kicked)
     parallel_cells: int = 30000
     courant: str = "local"  # "local": max over cells of the cell's sum over d of |u_d| / h_d; "sum": sum of the maxima

@@ -236,29 +236,24 @@ class CFDSolver(SolverReadout):
     def equilibrate(self, state: TankState) -> None:
         """Pressure of the liquid at rest under ``state`` (one projection of u = 0)."""
         saved = tuple(q.copy() for q in self.vel)
-        compressible = self.air is not None and self.air.compressible
-        if compressible:  # the rest state's gas is the incompressible one at gauge 0 in the pinned cell
-            self.air.compressible = False
-        try:
-            with self._threaded():
-                self._project(1e-2, state, update_velocity=False, div_tol=self.set.rest_tol)
-        finally:
-            if compressible:
-                self.air.compressible = True
+        with self._threaded():  # rest: the gas the incompressible one at gauge 0 in the pinned cell
+            self._project(1e-2, state, update_velocity=False, div_tol=self.set.rest_tol, rest=True)
         for q, s in zip(self.vel, saved, strict=True):
             q[:] = s
 
     # ------------------------------------------------------------------ time stepping
 
-    def _project(self, dt: float, st: TankState, update_velocity: bool = True, div_tol: float | None = None) -> None:
+    def _project(self, dt: float, st: TankState, update_velocity: bool = True, div_tol: float | None = None,
+                 rest: bool = False) -> None:
         """Steps 1-4 of the module docstring (``div_tol``: a fixed pressure tolerance instead of
-        the flow-relative rule of :class:`SolverSettings`)."""
+        the flow-relative rule of :class:`SolverSettings`; ``rest``: the rest state's projection,
+        the gas incompressible)."""
         s = self.set
         u, v, w = self.vel
         clock = time.perf_counter
         t0 = clock()
         if self.air is not None:
-            self.air.keep_mask(self)
+            self.air.keep_mask(self, rest)
         self.liquid_cells = vof.liquid_mask(self.f, self.vol, self.liquid, self.part, s.hysteresis)
         if self.bubbles is not None:
             self.bubbles.total = self.open_volume - self.volume0
@@ -280,7 +275,7 @@ class CFDSolver(SolverReadout):
                         self.mirror)
         t2 = clock()
         if self.air is not None:
-            self.air.assemble(self, dt)
+            self.air.assemble(self, dt, rest)
         elif isinstance(self.poisson, GhostFluidPoisson):
             self.poisson.assemble(self.liquid, self.f, self.nrm, self.alpha, self.fr)
         divergence_rhs(self.air.opened if self.air is not None else self.liquid, *self.star, *self.fr, self.area,

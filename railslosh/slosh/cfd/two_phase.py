@@ -25,11 +25,13 @@ middle (in the gas of any tank that is not full). The multigrid of :mod:`.multig
 preconditions the CG as for the void; its coarse faces sum the fine coefficients, jumps
 included.
 
-With a compressible gas (``SolverSettings.air_compressible``, opt-in) each open gas cell
+With a compressible gas (``SolverSettings.air_compressible``, the default) each open gas cell
 obeys the adiabatic continuity D u = -(V_g / (gamma p)) dp/dt (p absolute, V_g its gas):
 backward Euler adds c = rho_l V_g / (gamma p dt^2) to A's diagonal and c p^n to the right
 side, (A + C) p = -(rho_l / dt) D u* + C p^n (:func:`compressibility`). A then has no null
-space and no cell is pinned; a sealed pocket is an adiabatic gas spring (docs/cfd.md
+space and no cell is pinned; a sealed pocket is an adiabatic gas spring. Regions of fewer
+than ``gas_min_cells`` cells of gas stay incompressible and those up to ``gas_ramp_cells``
+more keep a linearly rising share of c (:func:`drop_small_regions`; docs/cfd.md
 "Two-phase air", "Compressible gas").
 """
 
@@ -243,10 +245,13 @@ def compressibility(
 
 @njit(cache=True)
 def drop_small_regions(lab: np.ndarray, n: int, f: np.ndarray, vol: np.ndarray, min_cells: float,
-                       c: np.ndarray) -> float:
+                       c: np.ndarray, ramp_cells: float = 0.0) -> float:
     """c = 0 in the gas regions (labels 1..n of ``lab``, :func:`.bubbles.label_gas`) holding less
     gas, sum (1 - f) vol, than ``min_cells`` cells: a pocket that small is not resolved and stays
-    incompressible. Returns the sum of c left."""
+    incompressible. With ``ramp_cells`` > 0 a region of G cells of gas between min_cells and
+    min_cells + ramp_cells keeps the share (G - min_cells) / ramp_cells of its c, so that a pocket
+    shrinking through the bound stiffens continuously instead of switching from its adiabatic
+    pressure to the incompressible one in one sub-step. Returns the sum of c left."""
     size = np.zeros(n + 1)
     nx, ny, nz = lab.shape
     for i in range(nx):
@@ -255,13 +260,19 @@ def drop_small_regions(lab: np.ndarray, n: int, f: np.ndarray, vol: np.ndarray, 
                 q = lab[i, j, k]
                 if q > 0:
                     size[q] += (1.0 - f[i, j, k]) * vol[i, j, k]
+    share = np.ones(n + 1)
+    for q in range(1, n + 1):
+        if size[q] < min_cells:
+            share[q] = 0.0
+        elif ramp_cells > 0.0 and size[q] < min_cells + ramp_cells:
+            share[q] = (size[q] - min_cells) / ramp_cells
     total = 0.0
     for i in range(nx):
         for j in range(ny):
             for k in range(nz):
                 q = lab[i, j, k]
-                if q > 0 and size[q] < min_cells:
-                    c[i, j, k] = 0.0
+                if q > 0 and share[q] < 1.0:
+                    c[i, j, k] *= share[q]
                 total += c[i, j, k]
     return total
 
@@ -282,7 +293,8 @@ def close_slivers(vol: np.ndarray, fr: tuple[np.ndarray, np.ndarray, np.ndarray]
     (and every face next to them: :func:`.grid.drop_slivers`, which the grid applies at 1e-3).
     The gas needs the larger bound (``SolverSettings.air_min_volume``, 0.01): a sliver's
     pressure follows its larger neighbours, and where they are liquid its gas faces carry the
-    liquid's pressure differences at 1/rho_g (docs/cfd.md "The roof impact on finer grids")."""
+    liquid's pressure differences at 1/rho_g (docs/cfd.md "Two-phase air", "The roof's sliver cells";
+    the measurements: docs/cfd-journal.md "The roof impact on finer grids")."""
     vol = vol.copy()
     fr = tuple(a.copy() for a in fr)
     drop_slivers(vol, *fr, vol_min)
