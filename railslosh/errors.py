@@ -18,3 +18,10 @@ class NumericalError(RuntimeError):
     def __init__(self, what: str, t: float, advice: str) -> None:
         self.what, self.t, self.advice = what, t, advice
         super().__init__(f"{what} at t = {t:.6g} s; {advice}")
+
+
+def cannot_write(exc: OSError) -> str:
+    """The one line for a write that failed (a full disk, a file-size limit, a folder that cannot
+    be written): the file, or, where the error names none, Numba's kernel cache or a result."""
+    where = exc.filename or "a file (a result, or Numba's kernel cache)"
+    return f"cannot write {where}: {exc.strerror or exc}"

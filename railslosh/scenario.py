@@ -17,7 +17,7 @@ from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationEr
 
 from .errors import ScenarioError
 from .input_checks import message, read_text, reject_bools
-from .presets import DEFAULT_WAGON_PRESET, VEHICLE_PRESETS, apply_vehicle_preset, apply_wagon_preset
+from .presets import DEFAULT_WAGON_PRESET, VEHICLE_PRESETS, WAGON_PRESETS, apply_vehicle_preset, apply_wagon_preset
 
 # every section: unknown keys refused, NaN and infinity refused (input_checks.message names them)
 _CFG = ConfigDict(extra="forbid", validate_assignment=True, allow_inf_nan=False)
@@ -284,8 +284,8 @@ class SloshConfig(BaseModel):
     cfl: float = Field(0.4, gt=0, le=1, description="CFD: target CFL number of the adaptive time step, dimensionless; 0 < cfl <= 1.")
     courant: Literal["local", "sum"] = Field("local", description="CFD: how the time step's Courant number is measured. 'local': the largest over the cells of the cell's own sum over x, y, z of |u_d| dt / h_d (the bound the advection scheme needs in every cell); 'sum': the sum over x, y, z of the largest |u_d| dt / h_d anywhere (more conservative where the fastest u, v, w are in different cells; the rule before 2026-12, up to 1.3x more sub-steps).")
     symmetry: Literal["auto", "mirror", "none"] = Field("auto", description="CFD: use the y = 0 mirror plane of a straight-braking run. 'mirror': solve the half y >= 0 with a symmetry plane (half the cells at the same resolution; the lateral force and the roll and yaw moments, which the half cannot carry, are the quasi-static liquid's first-order response: no transverse sloshing); 'none': the whole tank; 'auto': 'mirror' when the tank and the motion are both mirror-symmetric (coupled straight braking, prescribed braking, a table whose lateral, roll and yaw columns are zero to round-off: |ay| <= 1e-12 g, |wx|, |wz| <= 1e-12 rad/s, |alphax|, |alphaz| <= 1e-12 rad/s^2), else 'none'.")
-    gas: Literal["void", "adiabatic", "air"] = Field("void", description="CFD: the gas above the liquid. 'void': a void at constant pressure (trapped pockets collapse); 'adiabatic' (experimental): every connected gas region a bubble at a uniform pressure p = gas_pressure (V0 / V)^gas_gamma (an air cushion for pockets the liquid closes; a single ullage keeps p0, so the void model's loads there; not yet stable for roof impacts at 95 % fill, docs/cfd.md); 'air': two-phase, the gas solved as a second, incompressible fluid of density gas_density (compressible with gas_compressible = true, experimental) whose flow and inertia cushion a near-full tank's roof impacts: the choice above about 90 % fill; about 1.7 times the void's cost per cell and step; docs/cfd.md, 'Two-phase air').")
-    gas_compressible: bool = Field(False, description="CFD, gas = 'air' (experimental): the air compressible, adiabatic (p V^gas_gamma from gas_pressure, every gas region of at least 4 cells): a pocket the liquid seals keeps its gas and pushes back (a gas spring, checked against the analytic gas piston). Not the default: at 98 % fill on the finest grids its roof impacts spike (3.3 m_f a at 132,352 target cells, docs/cfd.md 'The grid ladder'). false: incompressible air, every gas region keeps its volume (as interFoam's).")
+    gas: Literal["void", "adiabatic", "air"] = Field("void", description="CFD: the gas above the liquid. 'void': a void at constant pressure (trapped pockets collapse); 'adiabatic' (experimental): every connected gas region a bubble at a uniform pressure p = gas_pressure (V0 / V)^gas_gamma (an air cushion for pockets the liquid closes; a single ullage keeps p0, so the void model's loads there; not yet stable for roof impacts at 95 % fill, docs/cfd.md); 'air': two-phase, the gas solved as a second fluid of density gas_density, compressible in sealed pockets (gas_compressible), whose flow and inertia cushion a near-full tank's roof impacts: the choice above about 90 % fill; about 1.7 times the void's cost per cell and step; docs/cfd.md, 'Two-phase air').")
+    gas_compressible: bool = Field(True, description="CFD, gas = 'air': the air compressible, adiabatic (p V^gas_gamma from gas_pressure): a pocket the liquid seals keeps its gas and pushes back (a gas spring, checked against the analytic gas piston). Gas regions of fewer than 4 cells of gas stay incompressible, and those of 4 to 8 cells keep a share rising linearly with their size (docs/cfd.md, 'Two-phase air'). false: incompressible air, every gas region keeps its volume (as interFoam's).")
     gas_density: float = Field(1.204, gt=0.0, le=100.0, description="CFD, gas = 'air': the gas's density, kg/m^3; > 0 .. 100, below the liquid's (air at 20 C, 1 atm: 1.204).")
     gas_pressure: float = Field(101325.0, ge=1000.0, le=1.0e7, description="CFD, gas = 'adiabatic' or 'air': absolute gas pressure at the start, Pa; 1e3 .. 1e7 (1 atm: 101325).")
     gas_gamma: float = Field(1.4, ge=1.0, le=1.67, description="CFD, gas = 'adiabatic' or 'air': exponent of p V^gamma = const, dimensionless; 1 (isothermal) .. 1.67 (monatomic), air 1.4.")
@@ -557,7 +557,38 @@ def scenario_from_dict(data: dict) -> Scenario:
     if sc.slosh.gas == "air" and sc.slosh.gas_density >= sc.liquid.density:
         raise ScenarioError("slosh.gas_density", sc.slosh.gas_density,
                             f"must be below liquid.density = {sc.liquid.density:g} kg/m^3 (gas = 'air')")
+    _check_brake_kind(sc, data)
     return sc
+
+
+#: the brake settings only one kind reads (brake.kind); the others are every kind's
+TORQUE_ONLY = ("torque_max", "torque_per", "ramp_time")
+PNEUMATIC_ONLY = ("release_time_P", "release_time_G", "wsp", "wsp_slip", "wsp_reapply_slip", "wsp_dump_time",
+                  "wsp_reapply_time", "wsp_min_speed", "position", "fill_time_P", "fill_time_G", "cylinder_pressure",
+                  "cylinder_area", "return_spring_force", "rigging_ratio", "rigging_efficiency", "blocks_per_wheel",
+                  "friction", "friction_coefficient", "disc_radius", "fill_law", "dead_time", "load_mode",
+                  "empty_pressure", "changeover_mass", "loaded_mass")
+
+
+def _check_brake_kind(sc: Scenario, data: dict) -> None:
+    """A brake setting of the other kind (``brake.kind``) that the scenario itself gives, with a
+    value other than the one it would have without it (the wagon preset's, else the schema's
+    default), would be ignored without a word: refused, naming it. Values equal to that pass,
+    so ``railslosh show-defaults > my.toml`` and a run's own resolved ``scenario.toml`` (which
+    writes every key, the preset's included) run as written with either kind."""
+    given = data.get("brake")
+    if not isinstance(given, dict):
+        return
+    other = PNEUMATIC_ONLY if sc.brake.kind == "torque" else TORQUE_ONLY
+    ref = BrakeConfig.model_validate(WAGON_PRESETS.get(sc.wagon.preset, {}).get("brake", {}))
+    for key in other:
+        if key not in given:
+            continue
+        if getattr(sc.brake, key) != getattr(ref, key):
+            mine = "pneumatic" if sc.brake.kind == "torque" else "torque"
+            raise ScenarioError(f"brake.{key}", getattr(sc.brake, key),
+                                f"is read only by brake.kind = '{mine}', and this brake is '{sc.brake.kind}': "
+                                "remove it, or set brake.kind")
 
 
 def load_scenario(path: str | Path | None = None, overrides: list[str] | None = None) -> Scenario:
@@ -665,7 +696,12 @@ def reference_markdown() -> str:
             "(the estimate of `railslosh/memory.py`, every CFD wagon of a train counted);",
             f"- a study: at most {MAX_CASES:,} cases; study and case names at most {MAX_NAME} characters (a grid "
             "point's longer name is shortened, with a digest of the rest);",
-            f"- `--set`: values of at most {MAX_VALUE_CHARS:,} characters, keys of at most {MAX_KEY_PARTS} parts.",
+            f"- `--set`: values of at most {MAX_VALUE_CHARS:,} characters, keys of at most {MAX_KEY_PARTS} parts;",
+            "- a setting only another kind reads (`brake.cylinder_pressure` with `brake.kind = \"torque\"`, "
+            "`brake.torque_max` with the pneumatic brake, `train.coupling.pretension` with a linear coupling), "
+            "given with a value other than the one the scenario has without it (the wagon preset's, else the "
+            "default): it would be ignored. Values equal to that pass, so `railslosh show-defaults` and a run's own "
+            "`scenario.toml` run as written.",
             ""]
     return "\n".join(out) + "\n"
 

@@ -58,6 +58,9 @@ SUMMARY: tuple[Key, ...] = (
     Key("min_wheel_load_N", "min wheel load", "N", "float", "smallest sampled wheel load"),
     Key("max_wheel_unloading_ratio", "max wheel unloading", "1", "float",
         "largest (P0 - P) / P0 over wheels and samples, P0 the static wheel load"),
+    Key("max_wheel_unloading_wheel", "wheel of max unloading", "", "int",
+        "the wheel where it occurs: k on wheelset ceil(k/2) front to rear, odd k the left wheel (outputs 'wheel')"),
+    Key("max_wheel_unloading_time_s", "time of max unloading", "s", "float", "the time at which it occurs"),
     Key("end_time_s", "end time", "s", "float", "simulated time of the last sample"),
     Key("wall_time_s", "wall time", "s", "float", "wall-clock time of the time loop (earlier parts of a restarted run included; the model's set-up not)"),
     Key("setup_time_s", "set-up time", "s", "float",
@@ -100,6 +103,11 @@ SUMMARY: tuple[Key, ...] = (
         "the mechanical analogue's linear free surface at the wall, its largest rise over the smaller of the liquid "
         "depth and the ullage (in a train the largest wagon's, max_surface_rise_vehicle); above 1 the analogue is "
         "outside its range and the summary warns (null: another slosh model)"),
+    Key("max_surface_rise_m", "surface rise", "m", "float",
+        "that largest rise of the linear free surface at a compartment's wall, m (null: another slosh model)"),
+    Key("max_surface_rise_compartment", "compartment of max rise", "", "int",
+        "the compartment (1 the rearmost, between the baffles) where it occurs"),
+    Key("max_surface_rise_vehicle", "vehicle of max rise", "", "int", "the vehicle (1 the front one) in a train"),
     Key("warnings", "warnings", "", "list", "present when a figure above could not be trusted: what, and what to change"),
 )
 #: fewer samples than this up to the stop leave the braking unresolved (the maximum deceleration is not reported)
@@ -110,7 +118,8 @@ KEYS: dict[str, Key] = {k.key: k for k in SUMMARY}
 TABLE_KEYS = ("slosh_model", "complete", "initial_speed_m_s", "stopping_distance_m", "stopping_time_s", "max_deceleration_m_s2",
               "mean_deceleration_m_s2", "distance_deceleration_m_s2", "braked_weight_percentage",
               "max_abs_slosh_force_x_N", "max_abs_slosh_moment_y_Nm", "max_abs_carbody_pitch_rad",
-              "max_wheel_unloading_ratio", "max_surface_rise_ratio", "setup_time_s", "wall_time_s")
+              "max_wheel_unloading_ratio", "max_wheel_unloading_wheel", "max_surface_rise_ratio",
+              "max_surface_rise_compartment", "setup_time_s", "wall_time_s")
 
 
 #: the terminal's summary table of a train (``vehicles`` in the summary): the in-train forces
@@ -119,14 +128,15 @@ TRAIN_TABLE_KEYS = ("slosh_model", "complete", "initial_speed_m_s", "train_stopp
                     "max_deceleration_m_s2", "distance_deceleration_m_s2", "braked_weight_percentage",
                     "max_coupler_compression_N", "max_coupler_compression_coupling", "max_coupler_compression_time_s",
                     "max_coupler_tension_N", "max_coupler_tension_coupling", "max_wheel_unloading_ratio",
-                    "max_wheel_unloading_vehicle", "max_surface_rise_ratio", "setup_time_s", "wall_time_s")
+                    "max_wheel_unloading_vehicle", "max_wheel_unloading_wheel", "max_surface_rise_ratio",
+                    "max_surface_rise_vehicle", "max_surface_rise_compartment", "setup_time_s", "wall_time_s")
 
 
 #: the sweep's per-case columns (sweep.csv, sweep.md)
 SWEEP_KEYS = ("slosh_model", "liquid_mass_kg", "stopping_distance_m", "stopping_time_s", "max_deceleration_m_s2",
               "mean_deceleration_m_s2", "distance_deceleration_m_s2", "braked_weight_percentage",
               "max_abs_slosh_force_x_N", "max_abs_slosh_moment_y_Nm", "max_abs_carbody_pitch_rad",
-              "max_wheel_unloading_ratio", "max_surface_rise_ratio", "wall_time_s")
+              "max_wheel_unloading_ratio", "max_surface_rise_ratio", "max_surface_rise_compartment", "wall_time_s")
 
 #: the sweep's per-case columns of a train study: the in-train forces instead of the single
 #: wagon's slosh loads and pitch
@@ -134,7 +144,7 @@ TRAIN_SWEEP_KEYS = ("slosh_model", "liquid_mass_kg", "train_stopping_distance_m"
                     "max_deceleration_m_s2", "distance_deceleration_m_s2", "braked_weight_percentage",
                     "max_coupler_compression_N", "max_coupler_compression_coupling", "max_coupler_tension_N",
                     "max_coupler_tension_coupling", "max_wheel_unloading_ratio", "max_wheel_unloading_vehicle",
-                    "max_surface_rise_ratio", "wall_time_s")
+                    "max_surface_rise_ratio", "max_surface_rise_vehicle", "max_surface_rise_compartment", "wall_time_s")
 
 
 _TYPES = {"str": (str,), "int": (int,), "float": (int, float), "bool": (bool,), "list": (list,)}
@@ -161,6 +171,43 @@ def header(key: str) -> str:
     """A column header: 'label [unit]'."""
     k = KEYS[key]
     return f"{k.label} [{k.unit}]" if k.unit and k.unit != "1" else k.label
+
+
+#: SI units shown in a unit people read at a glance: (shown unit, factor)
+SHOWN_UNITS = {"N": ("kN", 1e-3), "N m": ("kN m", 1e-3), "rad": ("mrad", 1e3), "kg": ("t", 1e-3), "Pa": ("kPa", 1e-3)}
+#: dimensionless ratios shown in %
+PERCENT_KEYS = ("max_wheel_unloading_ratio",)
+
+
+def shown_unit(key: str) -> str:
+    """The unit :func:`shown` gives ``key`` in ('' for none)."""
+    k = KEYS[key]
+    if key in PERCENT_KEYS:
+        return "%"
+    unit = "" if k.unit == "1" else k.unit
+    return SHOWN_UNITS.get(unit, (unit, 1.0))[0]
+
+
+def shown(key: str, value: object) -> str:
+    """``value`` of summary key ``key`` for people (the terminal, sweep.md): in
+    :func:`shown_unit`, four significant digits (whole numbers from 1,000 on), a speed also in
+    km/h, '–' for none. Files for programs (summary.json, sweep.csv) keep SI and every digit."""
+    if value is None:
+        return "–"
+    if isinstance(value, bool) or not isinstance(value, float):
+        return str(value)
+    k = KEYS[key]
+    x = value * (100.0 if key in PERCENT_KEYS else SHOWN_UNITS.get(k.unit, ("", 1.0))[1])
+    text = f"{x:,.0f}" if abs(x) >= 1000.0 else f"{x:.4g}"
+    if k.unit == "m/s":
+        text += f" ({3.6 * value:.1f} km/h)"
+    return text
+
+
+def shown_header(key: str) -> str:
+    """A column header in the shown unit: 'label [unit]'."""
+    unit = shown_unit(key)
+    return f"{KEYS[key].label} [{unit}]" if unit else KEYS[key].label
 
 
 def _f(x) -> float | None:
@@ -223,6 +270,7 @@ def summarize(case: dict, arrays: dict, info: dict, events: dict, diagnostics: d
         "initial_wheel_loads_N": [_f(x) for x in P0] if P0 is not None else None,
         "min_wheel_load_N": _f(P.min()) if wheels else None,
         "max_wheel_unloading_ratio": _f(np.max((P0[None, :] - P) / P0[None, :])) if wheels else None,
+        **_worst_wheel(ts, P0, P if wheels else None),
         "end_time_s": float(ts[-1]),
         "wall_time_s": float(status["wall_time_s"]),
         "setup_time_s": None if status.get("setup_time_s") is None else float(status["setup_time_s"]),
@@ -235,10 +283,16 @@ def summarize(case: dict, arrays: dict, info: dict, events: dict, diagnostics: d
         out["interrupted"] = True
     rise = diagnostics.get("max_surface_rise_ratio")
     out["max_surface_rise_ratio"] = None if rise is None else float(rise)
+    for key in ("max_surface_rise_m", "max_surface_rise_compartment", "max_surface_rise_vehicle"):
+        v = diagnostics.get(key)
+        out[key] = None if v is None else float(v) if key == "max_surface_rise_m" else int(v)
     if rise is not None and rise > RISE_LIMIT:
-        warnings.append(f"the mechanical analogue left its linear range: its linear free surface would rise {rise:.2g} "
-                        "times the ullage (or the liquid depth) at the wall, through the roof or the bottom; its slosh "
-                        "loads are not to be trusted there: use slosh.model = 'cfd', or baffles")
+        where = f"compartment {out['max_surface_rise_compartment'] or 1} (from the rear)"
+        if out["max_surface_rise_vehicle"] is not None:
+            where += f" of vehicle {out['max_surface_rise_vehicle']}"
+        warnings.append(f"the mechanical analogue left its linear range: in {where} its linear free surface would rise "
+                        f"{rise:.2g} times the ullage (or the liquid depth) at the wall, through the roof or the bottom; "
+                        "its slosh loads are not to be trusted there: use slosh.model = 'cfd', or baffles")
     if case["slosh_model"] == "cfd" and float(case["fill"]) > NEAR_FULL and diagnostics.get("two_phase_air") is False:
         warnings.append(f"fill {float(case['fill']):.0%} with the CFD's gas a void (slosh.gas = 'void'): above about "
                         f"{NEAR_FULL:.0%} the liquid meets the roof with no air to push out of the way, which puts "
@@ -289,6 +343,16 @@ def _extreme(ts: np.ndarray, F: np.ndarray) -> tuple[float, int, float]:
     return max(float(F[k, j]), 0.0), int(j) + 1, float(ts[k])
 
 
+def _worst_wheel(ts: np.ndarray, P0: np.ndarray | None, P: np.ndarray | None) -> dict:
+    """The wheel (1-based, outputs' 'wheel') and time of the largest (P0 - P) / P0 (samples,
+    wheels); P (samples, wheels) or (samples, vehicles, wheels); nulls without wheels."""
+    if P is None or P0 is None or not np.size(P):
+        return {"max_wheel_unloading_wheel": None, "max_wheel_unloading_time_s": None}
+    ratio = np.nan_to_num((np.asarray(P0)[None] - P) / np.asarray(P0)[None], nan=-np.inf)
+    at = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+    return {"max_wheel_unloading_wheel": int(at[-1]) + 1, "max_wheel_unloading_time_s": float(ts[at[0]])}
+
+
 def _train(arrays: dict, info: dict, events: dict) -> dict:
     """A train's figures: coupler force extremes (compression and tension both >= 0, with the
     coupling and the time), the front vehicle's stop, the largest wheel unloading
@@ -315,6 +379,7 @@ def _train(arrays: dict, info: dict, events: dict) -> dict:
         k, i, w = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
         out["max_wheel_unloading_ratio"] = float(ratio[k, i, w])
         out["max_wheel_unloading_vehicle"] = int(i) + 1
+        out.update(_worst_wheel(ts, P0, P))
         out["min_wheel_load_N"] = float(np.nanmin(P))
     return out
 

@@ -139,9 +139,8 @@ class MechanicalBatch:
                           self.D, self.V, self.nm, self.M, self.LAM, self.ZETA, self.AX, self.PXE, self.CORR,
                           *self.frozen, *self.wagon_frozen, self.pivot_z, self.arm, self.naive)
         self.push(t0 + dt)
-        self.rise = [s.surface_rise_ratio(first) for s, first in zip(self.sloshes, out[4], strict=True)]
-        for s, r in zip(self.sloshes, self.rise, strict=True):  # the models' linear-range record
-            s.max_rise = max(s.max_rise, r)
+        # the models' linear-range record
+        self.rise = [s.record_rise(first) for s, first in zip(self.sloshes, out[4], strict=True)]
         return out[:4]
 
     def loads(self, i: int, force: np.ndarray, moment: np.ndarray, centroid: np.ndarray) -> Loads:

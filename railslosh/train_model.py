@@ -478,7 +478,10 @@ class TrainModel(TrainJacobian, TrainCoupling):
         if not rises:
             return {}
         r, i = max(rises)
-        return {"max_surface_rise_ratio": float(r), "max_surface_rise_vehicle": i + 1}
+        worst = self.wagons[i].slosh
+        return {"max_surface_rise_ratio": float(r), "max_surface_rise_vehicle": i + 1,
+                "max_surface_rise_m": float(worst.max_rise_m),
+                "max_surface_rise_compartment": float(worst.max_rise_compartment)}
 
     def sample(self) -> dict:
         """Named outputs now (``outputs.OUTPUTS``): the front vehicle's x, v, a, and per vehicle

@@ -200,6 +200,9 @@ def test_a_file_size_limit_gives_one_line_not_a_crash(tmp_path):
     def limit():  # above the checkpoint (about 98 kB), below timeseries.nc (about 160 kB)
         resource.setrlimit(resource.RLIMIT_FSIZE, (102_400, 102_400))
 
+    # the kernels compiled first: a cold cache's own write would be the one refused
+    subprocess.run([sys.executable, "-m", "railslosh.cli", *_rigid(tmp_path, "warm", end=0.1)], capture_output=True,
+                   timeout=600, check=True)
     args = _rigid(tmp_path, "limited", end=2.0)
     p = subprocess.run([sys.executable, "-m", "railslosh.cli", *args], capture_output=True, text=True,
                        preexec_fn=limit, timeout=600)
@@ -238,3 +241,31 @@ def test_long_case_names_are_refused_or_shortened(tmp_path, capsys):
     one_line(capsys, main(["sweep", str(study), "--dry-run"]), "case[0].name", "at most 100 characters")
     names = [n for n, _ in _grid_names({f"section.a_rather_long_key_{i}": [1.0, 2.0] for i in range(12)})]
     assert max(len(n) for n in names) == 100 and len(set(names)) == len(names) == 2**12
+
+
+def test_a_brake_setting_of_the_other_kind_is_refused_unless_it_is_its_default(tmp_path, capsys):
+    """Issue #28: keys of another kind were ignored without a word. The paper's brake is the
+    torque law: a cylinder pressure there, or a torque with the pneumatic brake, is refused; a
+    value equal to the one the scenario has without it (the preset's, else the default) passes,
+    so show-defaults' file and a run's own resolved scenario.toml run as written."""
+    one_line(capsys, _run(tmp_path, EXAMPLE, "--set", "brake.cylinder_pressure=3e5"),
+             "brake.cylinder_pressure", "brake.kind = 'pneumatic'", "this brake is 'torque'")
+    one_line(capsys, _run(tmp_path, EXAMPLE, "--set", "brake.kind=pneumatic", "--set", "brake.torque_max=3000"),
+             "brake.torque_max", "brake.kind = 'torque'")
+    one_line(capsys, _run(tmp_path, EXAMPLE, "--set", "brake.wsp_min_speed=2.0"), "brake.wsp_min_speed = 2")
+    assert main(["show-defaults"]) == 0
+    defaults = tmp_path / "defaults.toml"
+    defaults.write_text(capsys.readouterr().out)
+    from railslosh.scenario import load_scenario, to_toml
+
+    sc = load_scenario(defaults)  # every torque key at its default beside the pneumatic brake
+    assert sc.brake.kind == "pneumatic" and sc.brake.torque_max == 2000.0
+    # the Y25 preset's pneumatic values under a torque brake, as a run's scenario.toml writes them
+    torque = load_scenario(None, ["brake.kind=torque", "brake.torque_max=2500"])
+    again = tmp_path / "resolved.toml"
+    again.write_text(to_toml(torque))
+    back = load_scenario(again)
+    assert back.brake == torque.brake and back.brake.cylinder_pressure == torque.brake.cylinder_pressure
+    # ... but the same file with a pressure the preset does not have is refused
+    with pytest.raises(Exception, match="brake.cylinder_pressure"):
+        load_scenario(again, ["brake.cylinder_pressure=2.9e5"])

@@ -168,3 +168,29 @@ def test_surface_rise_ratio_of_a_steady_tilt(box):
     assert loads.extra["surface_rise_ratio"] == pytest.approx(expected, rel=2e-3)
     model.ullage = 0.25  # a shallower ullage than depth bounds the ratio instead
     assert model.initialize(braking(a)).extra["surface_rise_ratio"] == pytest.approx(2 * expected, rel=2e-3)
+
+
+@pytest.mark.parametrize("opening, reach, compartment", [
+    ("none", 0.7, 2),     # closed: each compartment tilts about its own mean; the front one is 1.4 m long
+    ("segment", 1.0, None),  # connected below the surface: one plane over the tank, L / 2 at both end walls
+])
+def test_surface_rise_per_compartment(opening, reach, compartment):
+    """Issue #25 item 4: the linear range per compartment. A box with a baffle off centre
+    (x = -0.4 m: compartments of 0.6 and 1.4 m, rear to front) under a steady deceleration:
+    behind a closed baffle each compartment's surface tilts by a/g about its own mean and
+    rises (a/g) L_k / 2 at its walls, the longer (front) compartment's the larger; with a
+    bottom opening the liquid is one volume and its surface one plane, (a/g) L / 2. The whole
+    surface's sqrt(3 I_S / A_S) gave 0.61 m for the closed case, 13 % short."""
+    tank = build_tank(TankConfig(shape="box", length=L, width=W, height=H,
+                                 baffles=[{"x": -0.4, "opening": opening, "size": 0.1}]))
+    modal = compute_modes(tank, DEPTH / H, RHO, G, n_modes=3, cells=(160, 2, 48))
+    model = MechanicalModel(frozen_liquid(tank, DEPTH / H, RHO), modal, None, 3)
+    a = 0.5
+    loads = model.initialize(braking(a))
+    ratio, rise, k = model.surface_rise(model._first)
+    assert rise == pytest.approx((a / G) * reach, rel=1e-6)
+    assert ratio == pytest.approx(loads.extra["surface_rise_ratio"]) and ratio == pytest.approx(rise / DEPTH)
+    assert k == compartment or (compartment is None and k in (1, 2))
+    model.record_rise(model._first)
+    diag = model.diagnostics()
+    assert diag["max_surface_rise_m"] == pytest.approx(rise) and diag["max_surface_rise_compartment"] == k

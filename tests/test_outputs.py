@@ -141,3 +141,24 @@ def test_near_full_void_is_warned(fill: float, air: bool, warned: bool) -> None:
                   {"complete": True, "wall_time_s": 1.0})
     said = [w for w in s.get("warnings", []) if "slosh.gas = 'air'" in w]
     assert bool(said) == warned
+
+
+def test_summary_values_shown_in_units_people_read():
+    """Issue #28 item 2: the terminal printed "390768 N m" and "0.000616466 rad". Shown values
+    are in kN, kN m, mrad and % with four significant digits (whole numbers from 1,000 on),
+    speeds also in km/h; summary.json keeps SI."""
+    from railslosh.summary import shown, shown_header, shown_unit
+
+    cases = [("max_abs_slosh_moment_y_Nm", 390768.0, "390.8", "kN m"),
+             ("max_abs_slosh_force_x_N", -9020.94, "-9.021", "kN"),
+             ("max_abs_carbody_pitch_rad", 0.000616466, "0.6165", "mrad"),
+             ("max_wheel_unloading_ratio", 0.1576, "15.76", "%"),
+             ("max_coupler_compression_N", 1.5e6, "1,500", "kN"),
+             ("stopping_distance_m", 22.5312, "22.53", "m"),
+             ("initial_speed_m_s", 27.7778, "27.78 (100.0 km/h)", "m/s"),
+             ("max_surface_rise_ratio", 2.8979, "2.898", ""),
+             ("max_wheel_unloading_wheel", 7, "7", "")]
+    for key, value, text, unit in cases:
+        assert shown(key, value) == text and shown_unit(key) == unit, key
+    assert shown("max_abs_slosh_force_x_N", None) == "–"
+    assert shown_header("max_abs_slosh_force_x_N").endswith("[kN]")

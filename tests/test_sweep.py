@@ -335,3 +335,83 @@ def test_a_swept_key_every_wagon_overrides_is_refused(tmp_path, capsys):
     st.write_text(st.read_text().replace('vehicles = [{kind = "tank_wagon", count = 2, fill = 0.9}]',
                                          'vehicles = [{kind = "tank_wagon", fill = 0.9}, {kind = "tank_wagon"}]'))
     assert main(["sweep", str(st), "--dry-run"]) == 0
+
+
+def _alive(pid: int) -> bool:
+    """The process exists and is not a zombie."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().split(")")[-1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_workers_do_not_outlive_a_sweep_killed_hard(tmp_path):
+    """Issue #28: after SIGKILL of a sweep its workers (650 MB each) lived on, computing their
+    cases. The sweep's process is killed while both workers are in the middle of a case: they
+    are gone within a few seconds (prctl's parent-death signal, else the workers' watch)."""
+    import time
+
+    study = _write(tmp_path, """
+base = "base.toml"
+[[case]]
+name = "long1"
+run.end_time = 2000.0
+[[case]]
+name = "long2"
+run.end_time = 2000.0
+""")
+    cmd = [sys.executable, "-m", "railslosh.cli", "sweep", str(study), "--out", str(tmp_path / "out"),
+           "--workers", "2"]
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    p = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True, cwd=ROOT, env=env)
+    pids: set[int] = set()
+    for line in p.stderr:
+        m = re.search(r"start long\d \(pid (\d+)\)", line)
+        if m:
+            pids.add(int(m.group(1)))
+        if len(pids) == 2:
+            break
+    assert len(pids) == 2 and all(_alive(q) for q in pids)
+    time.sleep(1.0)  # both inside their case
+    p.kill()
+    p.wait(timeout=30)
+    deadline = time.monotonic() + 15.0
+    while any(_alive(q) for q in pids) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    left = [q for q in pids if _alive(q)]
+    for q in left:
+        os.kill(q, signal.SIGKILL)
+    assert not left, f"workers {left} outlived the sweep"
+
+
+@pytest.mark.skipif(not hasattr(__import__("resource"), "RLIMIT_FSIZE"), reason="no file-size limit")
+def test_a_sweep_onto_a_full_disk_fails_its_cases_with_one_line_each(tmp_path):
+    """Issue #28: a sweep onto a small filesystem segfaulted its process and left every case
+    'pending' with the workers alive. Under a file-size limit that the case results exceed
+    (but sweep.json does not), every case ends 'failed' with a "cannot write" naming the
+    file, no partial file is left, and the sweep exits 1 (cases failed) without a traceback."""
+    import resource
+
+    study = _write(tmp_path, """
+base = "base.toml"
+[sweep]
+"liquid.fill" = [0.3, 0.7]
+""")
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "railslosh.cli", "sweep", str(study), "--out", str(out), "--workers", "2"]
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+
+    def limit() -> None:
+        resource.setrlimit(resource.RLIMIT_FSIZE, (24_000, 24_000))
+
+    r = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, env=env, preexec_fn=limit, timeout=300)
+    assert r.returncode == 1, r.stderr
+    assert "Traceback" not in r.stderr
+    index = json.loads((out / "sweep.json").read_text())
+    assert [c["status"] for c in index["cases"]] == ["failed", "failed"]
+    for c in index["cases"]:
+        assert c["error"].startswith("cannot write ") and "File too large" in c["error"], c["error"]
+        assert not (out / c["dir"] / "summary.json").exists()
+    assert not list(out.rglob("*.part"))

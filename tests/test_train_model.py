@@ -291,8 +291,7 @@ def test_batched_mechanical_exchange_matches_the_per_wagon_path():
     """The batched liquid exchange (train_exchange) against the per-wagon path of
     ``_Wagon.exchange`` (slosh.mechanical, coupling): the same state and loads to round-off."""
     data = {"run": {"initial_speed": 10.0, "end_time": 1.0, **FAST}, "slosh": {"model": "mechanical"},
-            "brake": {"ramp_time": 0.2}, "train": {"vehicles": [{"kind": "tank_wagon", "count": 2}],
-                                                   "brake_propagation_speed": 30.0}}
+            "train": {"vehicles": [{"kind": "tank_wagon", "count": 2}], "brake_propagation_speed": 30.0}}
     sc = scenario_from_dict(data)
     fast, ref = build(sc)[1], build(sc)[1]
     assert fast._batch is not None

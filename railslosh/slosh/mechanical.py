@@ -104,6 +104,8 @@ class MechanicalModel(SloshModel):
         self._lam_max = float(np.max(self.lam)) if self.lam.size else 0.0
         self.ullage: float | None = None  # depth of the gas above the level, m (from_scenario sets it)
         self.max_rise = 0.0
+        self.max_rise_m = 0.0
+        self.max_rise_compartment = 0
         self._underdamped = bool(np.all(self.zeta < 1.0) and np.all(self.lam > 0.0))
         self.d = np.zeros(self.m.size)
         self.v = np.zeros(self.m.size)
@@ -111,27 +113,49 @@ class MechanicalModel(SloshModel):
         self._last = rigid_loads(frozen, TankState.at_rest(modal.gravity))
 
     @staticmethod
-    def _surface_rise_scale(modal: ModalResult) -> list[float]:
-        """Per direction (x, y): the wall elevation per unit first moment of the liquid, m/(kg m).
-        A free surface tilted by slope s has the first moment rho s I_S (I_S its second moment
-        about each liquid volume's mean) and rises s L/2 at the wall, L/2 = sqrt(3 I_S / A_S)
-        (exact for a rectangular surface of area A_S = W L, I_S = W L^3 / 12)."""
+    def _surface_rise_scale(modal: ModalResult) -> np.ndarray:
+        """(compartments, 2): per compartment (rear to front) and direction (x, y) the wall
+        elevation per unit first moment of the liquid, m/(kg m). A free surface tilted by slope s
+        has the first moment rho s I_S (I_S its second moment about each liquid volume's mean)
+        and rises s r at a compartment's wall, r the compartment's largest distance from a
+        surface point to that mean (``ModalResult.surface_reach``; where missing, the whole
+        surface's r = sqrt(3 I_S / A_S), exact for a rectangle of area A_S = W L, I_S = W L^3 / 12)."""
         area = modal.extra.get("surface_area_m2", math.nan)
-        out = [0.0, 0.0]
+        reach = modal.surface_reach or {}
+        n = max((len(v) for v in reach.values()), default=1)
+        out = np.zeros((n, 2))
         for d, name in ((0, "longitudinal"), (1, "transverse")):
             i_s = modal.surface_moment.get(name, 0.0)
-            if i_s > 0.0 and area > 0.0:
-                out[d] = math.sqrt(3.0 * i_s / area) / (modal.density * i_s)
+            if i_s <= 0.0:
+                continue
+            if name in reach:
+                out[:, d] = np.asarray(reach[name], float) / (modal.density * i_s)
+            elif area > 0.0:
+                out[:, d] = math.sqrt(3.0 * i_s / area) / (modal.density * i_s)
         return out
 
-    def surface_rise_ratio(self, first: np.ndarray) -> float:
-        """Linear theory's wall elevation of the free surface carrying the first moment ``first``
-        (kg m, the liquid's displacement from rest), over the smaller of the liquid depth and
-        the ullage: the analogue is linear only while this is well below 1."""
-        fx, fy, _ = first.tolist()
-        rise = max(abs(fx) * self._rise_scale[0], abs(fy) * self._rise_scale[1])
+    def surface_rise(self, first: np.ndarray) -> tuple[float, float, int]:
+        """Linear theory's largest wall elevation of the free surface carrying the first moment
+        ``first`` (kg m, the liquid's displacement from rest): (its ratio to the smaller of the
+        liquid depth and the ullage, the elevation in m, its compartment, 1-based from the rear).
+        The analogue is linear only while the ratio is well below 1."""
+        per = (np.abs(np.asarray(first, float)[:2]) * self._rise_scale).max(axis=1)
+        k = int(np.argmax(per))
+        rise = float(per[k])
         room = self.modal.depth_m if self.ullage is None else min(self.modal.depth_m, self.ullage)
-        return rise / room if room > 0.0 else math.inf
+        return (rise / room if room > 0.0 else math.inf), rise, k + 1
+
+    def surface_rise_ratio(self, first: np.ndarray) -> float:
+        """The ratio of :meth:`surface_rise`."""
+        return self.surface_rise(first)[0]
+
+    def record_rise(self, first: np.ndarray) -> float:
+        """:meth:`surface_rise` of ``first``, the largest so far kept (``max_rise``, its elevation
+        ``max_rise_m`` and compartment ``max_rise_compartment``); returns the ratio."""
+        r, rise, k = self.surface_rise(first)
+        if r > self.max_rise:
+            self.max_rise, self.max_rise_m, self.max_rise_compartment = r, rise, k
+        return r
 
     # ------------------------------------------------------------------ construction
 
@@ -200,7 +224,7 @@ class MechanicalModel(SloshModel):
                     self._step(h, w2, self._forcing(s0), self._forcing(s1))
         self.t = motion.t0 + motion.dt
         self._last = self._loads(motion.end)
-        self.max_rise = max(self.max_rise, self._last.extra["surface_rise_ratio"])
+        self.record_rise(self._first)
         return self._last
 
     def _step(self, h: float, w2: np.ndarray, f0: np.ndarray, f1: np.ndarray) -> None:
@@ -258,18 +282,21 @@ class MechanicalModel(SloshModel):
         mass = self.frozen.mass
         centroid = self.frozen.centroid + first / mass if mass > 0 else base.centroid
         extra = dict(zip(self._extra_names, self.d.tolist(), strict=True))
+        self._first = first
         extra["surface_rise_ratio"] = self.surface_rise_ratio(first)
         return Loads(force, moment, centroid, extra)
 
     # ------------------------------------------------------------------ bookkeeping
 
     def checkpoint(self) -> Any:
-        return (self.t, self.d.copy(), self.v.copy(), self.max_rise)
+        return (self.t, self.d.copy(), self.v.copy(), self.max_rise, self.max_rise_m, self.max_rise_compartment)
 
     def restore(self, saved: Any) -> None:
         self.t, d, v = saved[:3]
         self.d, self.v = np.array(d, float), np.array(v, float)
         self.max_rise = float(saved[3]) if len(saved) > 3 else 0.0
+        self.max_rise_m = float(saved[4]) if len(saved) > 4 else 0.0
+        self.max_rise_compartment = int(saved[5]) if len(saved) > 5 else 0
 
     def diagnostics(self) -> dict[str, float]:
         out: dict[str, float] = {}
@@ -281,4 +308,6 @@ class MechanicalModel(SloshModel):
             out[f"m_{key}_kg"] = float(m)
             out[f"zeta_{key}"] = float(z)
         out["max_surface_rise_ratio"] = self.max_rise
+        out["max_surface_rise_m"] = self.max_rise_m
+        out["max_surface_rise_compartment"] = float(self.max_rise_compartment)
         return out

@@ -42,6 +42,41 @@ def _mp_context() -> multiprocessing.context.BaseContext:
     return ctx
 
 
+#: how often a worker looks whether the sweep that started it is still there, s
+WATCH_INTERVAL = 1.0
+
+
+def _die_with_parent(parent: int) -> None:
+    """Worker initializer: a worker never outlives the sweep's process ``parent``. A sweep killed
+    hard (SIGKILL) cannot stop its workers, and one in the middle of a case would compute on for
+    minutes. On Linux the kernel sends SIGKILL when the worker's parent (the forkserver, which
+    leaves with the sweep) exits (``prctl(PR_SET_PDEATHSIG)``); everywhere a daemon thread checks
+    every WATCH_INTERVAL that ``parent`` is alive and ends the process when it is not."""
+    import signal
+    import sys
+    import time
+
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+        except (OSError, AttributeError):
+            pass
+
+    def watch() -> None:
+        while True:
+            time.sleep(WATCH_INTERVAL)
+            try:
+                os.kill(parent, 0)
+            except ProcessLookupError:
+                os._exit(1)
+            except PermissionError:  # a process of another user took the number: ours has gone
+                os._exit(1)
+
+    threading.Thread(target=watch, name="railslosh-parent-watch", daemon=True).start()
+
+
 class SlotPool(Executor):
     """``workers`` single-process ``ProcessPoolExecutor``s behind one Executor.
 
@@ -70,7 +105,8 @@ class SlotPool(Executor):
 
     def _pool(self, i: int) -> ProcessPoolExecutor:
         if self._pools[i] is None:
-            self._pools[i] = ProcessPoolExecutor(1, mp_context=self._ctx)
+            self._pools[i] = ProcessPoolExecutor(1, mp_context=self._ctx, initializer=_die_with_parent,
+                                                 initargs=(os.getpid(),))
         return self._pools[i]  # type: ignore[return-value]
 
     def _drop(self, i: int) -> None:

@@ -25,9 +25,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ..errors import cannot_write
 from ..io.atomic import atomic_text
 from ..scenario import Scenario, load_scenario, scenario_from_dict
-from ..summary import SWEEP_KEYS, TRAIN_SWEEP_KEYS, header
+from ..summary import SWEEP_KEYS, TRAIN_SWEEP_KEYS, header, shown, shown_header
 from ..train_dask import connect
 from .pool import SlotPool
 from .study import Case, Study
@@ -51,8 +52,8 @@ def run_case(name: str, scenario: dict, announce: bool = False, threads: int | N
     try:
         res = simulate(scenario_from_dict(scenario))
     except Exception as exc:
-        return {"name": name, "pid": pid, "error": f"{type(exc).__name__}: {exc}",
-                "traceback": traceback.format_exc()}
+        why = cannot_write(exc) if isinstance(exc, OSError) else f"{type(exc).__name__}: {exc}"
+        return {"name": name, "pid": pid, "error": why, "traceback": traceback.format_exc()}
     return {"name": name, "pid": pid, "summary": res.summary, "timeseries": res.timeseries}
 
 
@@ -168,14 +169,19 @@ def write_tables(study: Study, out: Path, outcomes: list[Outcome]) -> None:
     w.writerows([["" if v is None else v for v in r] for r in rows])
     atomic_text(out / "sweep.csv", buf.getvalue())
     keys = study.override_keys()
-    pretty = header[: 2 + len(keys)] + [h for _, h in _metrics(keys, _is_train(study))] + ["error"]
+    metrics = _metrics(keys, _is_train(study))
+    pretty = header[: 2 + len(keys)] + [shown_header(m) for m, _ in metrics] + ["error"]
+    first = 2 + len(keys)  # sweep.md: the metrics in the units people read (sweep.csv keeps SI)
+    shown_rows = [r[:first] + [shown(m, v) if v is not None else None for (m, _), v in
+                               zip(metrics, r[first:first + len(metrics)], strict=True)] + r[first + len(metrics):]
+                  for r in rows]
     counts: dict[str, int] = {}
     for o in outcomes:
         counts[o.status] = counts.get(o.status, 0) + 1
     md = [f"# Sweep: {study.name}", "", f"Study file: `{study.path}`. "
           + ", ".join(f"{n} {k}" for k, n in sorted(counts.items())) + ".", "",
           "| " + " | ".join(pretty) + " |", "|" + "---|" * len(pretty)]
-    md += ["| " + " | ".join(_md_cell(v) for v in r) + " |" for r in rows]
+    md += ["| " + " | ".join(_md_cell(v) for v in r) + " |" for r in shown_rows]
     atomic_text(out / "sweep.md", "\n".join(md) + "\n")
     doc = {
         "study": str(study.path), "name": study.name, "description": study.description,
@@ -261,7 +267,8 @@ def _collect(case: Case, fut: Future, out: Path) -> Outcome:
         return _finish(case, fut.result(), out)
     except Exception as exc:  # the worker died, or writing failed
         status = "lost" if _lost(exc) else "failed"
-        msg = "worker process died" if status == "lost" else f"{type(exc).__name__}: {exc}"
+        msg = ("worker process died" if status == "lost" else cannot_write(exc) if isinstance(exc, OSError)
+               else f"{type(exc).__name__}: {exc}")
         return Outcome(case, status, None, f"{msg}; re-run the sweep to redo this case")
 
 

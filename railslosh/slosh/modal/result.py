@@ -48,6 +48,8 @@ class ModalResult:
     m_0 = m - sum m_n over the modes listed, at the height giving the exact static moment.
     ``surface_moment[direction]``: int_S (e.r - mean)^2 dS of the free surface, m^4 (the
     static tilt moment of linear theory; sum over all modes of m_n / (rho lam_n)).
+    ``surface_reach[direction]``: per compartment (rear to front), the largest distance from a
+    surface point to its liquid volume's surface mean, m: a tilt of slope s rises s times it.
     """
 
     fill: float
@@ -63,6 +65,7 @@ class ModalResult:
     grid_shape: tuple[int, int, int]
     unknowns: int
     surface_moment: dict[str, float] = field(default_factory=dict)
+    surface_reach: dict[str, list[float]] = field(default_factory=dict)
     extra: dict[str, float] = field(default_factory=dict)
 
     def _fixed(self, modes: list[Mode]) -> tuple[float, float]:

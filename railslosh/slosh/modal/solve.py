@@ -227,6 +227,8 @@ def compute_modes(
     found_modes: dict[str, list[Mode]] = {"longitudinal": [], "transverse": []}
     unknowns = 0
     surface_moment: dict[str, float] = {}
+    surface_reach: dict[str, list[float]] = {}
+    edges = np.array([c.x_hi for c in tank.compartments()[:-1]])  # between the compartments, rear to front
     surface_area = float("nan")
     for name in directions:
         d = _AXES[name]
@@ -237,11 +239,7 @@ def compute_modes(
         b = grid.pos[:, d] - float(region.centroid[d])
 
         found = _find_modes(op, b, method, n_modes, mass_tol * liquid_mass, steps, density, eig_cache, half)
-        # about each liquid volume's own surface mean: the compartments between closed baffles
-        # tilt separately; a half grid's antisymmetric volumes (pinned) keep y itself
-        bc = op.deflate(b)
-        surface_moment[name] = grid.weight * op.dot(bc, bc)
-        surface_area = grid.weight * float(grid.msurf.sum())
+        surface_moment[name], surface_area, surface_reach[name] = _surface_tilt(op, b, d, edges)
         found_modes[name] = [
             _mode(grid, op, lam, phi, ok, b, d, density, gravity, float(hi_t[2]))
             for lam, phi, ok in found
@@ -260,6 +258,7 @@ def compute_modes(
         grid_shape=cells,
         unknowns=unknowns,
         surface_moment=surface_moment,
+        surface_reach=surface_reach,
         extra={"symmetry_half_grid": float(bool(symmetry)), "surface_area_m2": surface_area},
     )
 
@@ -295,3 +294,27 @@ def _mode(
         wall_factor=float(wall),
         converged=ok,
     )
+
+
+def _surface_tilt(op: _Operator, b: np.ndarray, d: int, edges: np.ndarray) -> tuple[float, float, list[float]]:
+    """The free surface's second moment I_S about each liquid volume's own mean along axis
+    ``d`` (b: the nodes' coordinate), m^4, its area, m^2, and :func:`_reach` per compartment.
+    About each volume's own mean: the compartments between closed baffles tilt separately; a
+    half grid's antisymmetric volumes (pinned) keep y itself."""
+    grid = op.g
+    bc = op.deflate(b)
+    return grid.weight * op.dot(bc, bc), grid.weight * float(grid.msurf.sum()), _reach(grid, bc, d, edges)
+
+
+def _reach(grid, bc: np.ndarray, d: int, edges: np.ndarray) -> list[float]:
+    """Per compartment (rear to front; ``edges`` the x between them): the largest distance
+    along axis ``d`` from a free-surface point to its liquid volume's surface mean, m (the
+    surface nodes' largest |bc| plus the half cell to the wall). A surface tilted by slope s
+    about that mean rises s times this at the compartment's wall: statically exact in linear
+    theory, for any shape (the rectangle's L/2)."""
+    surf = grid.msurf > 0.0
+    where = np.searchsorted(edges, grid.pos[surf, 0])
+    dist = np.abs(bc[surf])
+    half = 0.5 * float(grid.dx[d])
+    return [float(dist[where == k].max()) + half if np.any(where == k) else 0.0 for k in range(edges.size + 1)]
+
