@@ -1,6 +1,7 @@
-"""The two-phase air's roof impact on finer grids (issue 26, docs/cfd.md "The roof impact on
-finer grids"): a gas sliver under a curved roof, sealed by liquid, must not be driven by
-the liquid's pressure differences at 1/rho_g.
+"""The two-phase air's roof impact on finer grids (issue 26, docs/cfd.md "Two-phase air",
+"The roof's sliver cells"; docs/cfd-journal.md "The roof impact on finer grids"): a gas sliver
+under a curved roof, sealed by liquid, must not be driven by the liquid's pressure differences
+at 1/rho_g.
 
 The paper's cylinder cross-section at the 43,000-target-cell spacing (h = 0.12429 m) leaves
 a row of cut cells along the roof with 0.105 % of a cell open (just above the grid's 1e-3

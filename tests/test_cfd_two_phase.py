@@ -8,7 +8,7 @@ air") against independent expectations:
   omega^2 = g k (rho_l - rho_g) / (rho_l coth(k h_l) + rho_g coth(k h_g));
 - the paper's 50 % braking changes by well under 1 % with the air (docs/cfd.md "The air":
   m_a / m_l = 0.12 %, the liquid-motion part below 0.7 % over 6 s), while the void's
-  roof-impact spike at 95 % (4.5 m_f a on this grid, docs/cfd.md) is cushioned.
+  roof-impact spike at 95 % (4.5 m_f a on this grid, docs/cfd-journal.md) is cushioned.
 """
 
 from __future__ import annotations
@@ -210,7 +210,7 @@ def _box95(gas: str, end: float) -> np.ndarray:
 def test_air_cushions_the_roof_impact_at_95_percent() -> None:
     """The first 3 s (the void's roof impact at 1.97 s: 4.5 m_f a in one exchange step): with
     the air no exchange step is above 2 m_f a (measured 1.32 at 2.04 s over 20 s on this grid;
-    interFoam 1.01 on the same grid, 1.08 on the finer, docs/cfd.md)."""
+    interFoam 1.01 on the same grid, 1.08 on the finer, docs/cfd-journal.md)."""
     air = _box95("air", 3.0)
     void = _box95("void", 3.0)
     assert np.abs(void).max() > 3.0  # the void's spike: what the air must remove

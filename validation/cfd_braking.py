@@ -7,8 +7,8 @@ script prints max(|F_y|, |M_x|, |M_z|) / max |F_x| (N, N m over N), the force hi
 value m a(t) and the liquid volume drift. The lateral ratio's target, < 1e-6, is the
 discretisation's symmetry: check it at a fixed tight pressure tolerance (``--div-tol 1e-10``).
 At the solver's default tolerance rule the inexact solve is not mirror-symmetric (red-black
-colours swap under y -> -y), and the ratio is the tolerance's (docs/cfd.md, "Volume
-conservation").
+colours swap under y -> -y), and the ratio is the tolerance's (docs/cfd.md, "Pressure
+tolerance and volume conservation").
 
     python validation/cfd_braking.py [--cells 20000] [--time 10] [--div-tol 1e-10]
 """

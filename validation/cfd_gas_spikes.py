@@ -4,7 +4,8 @@ Prescribed braking (5 m/s, 0.49 m/s^2, 1 s ramp) of the paper's cylinder with
 ``slosh.gas = "adiabatic"``; per exchange step the reported, wall and balance F_x over m_f a,
 the number of bubbles (and those above the passive size), the largest gauge pressure, the
 smallest live bubble, max |u| and the gas springs' time-step limit. Prints the steps of the
-eight largest |F_x| and the largest of each force (docs/cfd.md, "The air cushion").
+eight largest |F_x| and the largest of each force (docs/cfd.md, "The air cushion"; the figures:
+docs/cfd-journal.md, "The adiabatic bubbles").
 
     python validation/cfd_gas_spikes.py [--cells 6000] [--end 3] [--fill 0.95] [--min-cells 4]
         [--window 5.5 5.7]

@@ -9,7 +9,8 @@ Prints the largest |roll - equilibrium| in each half second for
 - the mirror half (``"auto"``), whose lateral loads are the quasi-static liquid's first-order
   response (``railslosh/slosh/cfd/lateral.py``);
 - with ``--old``, the mirror half with the zero lateral loads it had before 2026-12-22, which
-  let the roll mode grow (docs/cfd.md, "Mirror plane").
+  let the roll mode grow (docs/cfd.md, "Mirror plane"; the figures: docs/cfd-journal.md,
+  "The mirror half's lateral loads").
 
     python validation/cfd_mirror_roll.py [--fill 0.7] [--cells 3000] [--end 4] [--speed 0] [--old]
 """

@@ -1,6 +1,7 @@
-"""The pressure tolerance's effect on the 50 % prescribed braking case (docs/cfd.md, "Volume
-conservation"): for each fixed tolerance (and the default rule), the PCG iterations per
-sub-step, the peak F_x and the largest change of F_x from the tightest tolerance's run.
+"""The pressure tolerance's effect on the 50 % prescribed braking case (docs/cfd.md, "Pressure
+tolerance and volume conservation"; the figures: docs/cfd-journal.md, "Eleventh session"): for
+each fixed tolerance (and the default rule), the PCG iterations per sub-step, the peak F_x and
+the largest change of F_x from the tightest tolerance's run.
 
     python validation/cfd_tolerance.py [--cells 132352] [--end 7] [--tols 1e-9 1e-8 1e-7 1e-6]
 """

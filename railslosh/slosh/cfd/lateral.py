@@ -6,7 +6,7 @@ little (round-off in straight braking, any perturbation), and a zero there is no
 response: with the remainder scheme it cancels the frozen liquid's lateral weight and inertia
 one exchange step late, and that lagged inertia pumps the 5 Hz car-body roll mode (at 70 %
 fill in the paper's wagon the roll grew about 18-fold per second until the load guard stopped the
-run; the whole-tank CFD stays at its round-off, docs/cfd.md, "Mirror plane").
+run; the whole-tank CFD stays at its round-off, docs/cfd.md, "Mirror plane"; docs/cfd-journal.md).
 
 The antisymmetric part is taken instead as the first-order response of the quasi-static liquid
 (:mod:`..quasistatic`: the free surface normal to g_eff) about the symmetric state:

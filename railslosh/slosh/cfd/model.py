@@ -22,8 +22,9 @@ round-off on any grid; in motion their time integral over more than tau is the d
 momentum's, while single steps keep the wall integral's smoothness (the balance jumps when
 cells change liquid/gas status). Reporting the step mean rather than the value at the step's
 end keeps one-sub-step pressure spikes (a cell changing status at the roof of a near-full
-tank) from being sampled as the load of a whole exchange step (docs/cfd.md, "The air
-cushion"). ``"balance"`` reports the balance itself, ``"wall"`` the bare wall integral at the
+tank) from being sampled as the load of a whole exchange step (docs/cfd.md, "Loads";
+docs/cfd-journal.md, "The reported load becomes the exchange step's mean"). ``"balance"``
+reports the balance itself, ``"wall"`` the bare wall integral at the
 step's end. ``Loads.extra`` has every one:
 ``wall_force_*`` / ``wall_moment_*``, ``mean_force_*`` / ``mean_moment_*``,
 ``mb_force_*`` / ``mb_moment_*``, the shear force and the liquid volume.
@@ -162,7 +163,7 @@ class CFDModel(SloshModel):
         """tau of the blend, s: ``SolverSettings.balance_time``, by default 0.5 s, and infinite
         with ``gas = "air"`` (C stays the rest offset: in the two-phase model the interface
         cells' one velocity for both phases puts an O(h) error into the discrete momentum,
-        2.5-4 % of the peak at 50 %, docs/cfd.md "Two-phase air")."""
+        2.5-4 % of the peak at 50 %, docs/cfd.md "Two-phase air", docs/cfd-journal.md)."""
         tau = self.solver.set.balance_time
         if tau is not None:
             return float(tau)
