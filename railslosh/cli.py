@@ -11,7 +11,7 @@ import sys
 import time
 from pathlib import Path
 
-from .errors import NumericalError, ScenarioError
+from .errors import NumericalError, ScenarioError, cannot_write
 
 
 class _Parser(argparse.ArgumentParser):
@@ -73,18 +73,13 @@ def _summary_table(summary: dict, written: list[Path] | None = None, out: Path |
     from rich.console import Console
     from rich.table import Table
 
-    from .summary import KEYS, TABLE_KEYS, TRAIN_TABLE_KEYS
+    from .summary import KEYS, TABLE_KEYS, TRAIN_TABLE_KEYS, shown, shown_unit
 
     tab = Table(title="railslosh summary")
     for c in ("quantity", "value", "unit"):
         tab.add_column(c)
     for k in TRAIN_TABLE_KEYS if summary.get("vehicles") else TABLE_KEYS:
-        v = summary.get(k)
-        unit = KEYS[k].unit if KEYS[k].unit != "1" else ""
-        shown = f"{v:.6g}" if isinstance(v, float) else ("–" if v is None else str(v))
-        if unit == "m/s" and isinstance(v, float):  # speeds in both units
-            shown += f" ({3.6 * v:.1f} km/h)"
-        tab.add_row(KEYS[k].label, shown, unit)
+        tab.add_row(KEYS[k].label, shown(k, summary.get(k)), shown_unit(k))
     con = Console()
     con.print(tab)
     if out is not None and written:
@@ -133,7 +128,8 @@ def _compile_notice(sc, quiet: bool) -> bool:
         where = Path(cache_dir).rglob(f"{src.stem}.*.nbi") if cache_dir else src.parent.joinpath(
             "__pycache__").glob(f"{src.stem}.*.nbi")
         if not any(p.stat().st_mtime >= src.stat().st_mtime for p in where):
-            print("railslosh: compiling kernels (first run only, about a minute) ...", file=sys.stderr, flush=True)
+            print("railslosh: compiling kernels (first run only: one to two minutes with the CFD, about 20 s "
+                  "without) ...", file=sys.stderr, flush=True)
             return True
     return False
 
@@ -281,9 +277,9 @@ def main(argv: list[str] | None = None) -> int:
     m.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     m.add_argument("--json", action="store_true", help="print JSON")
     m.set_defaults(func=cmd_modes)
-    from . import compare, report, sweep
+    from . import compare, export_openfoam, report, sweep
 
-    for mod in (sweep, report, compare):  # commands that live beside the CLI
+    for mod in (sweep, report, compare, export_openfoam):  # commands that live beside the CLI
         mod.add_parser(sub)
     args = ap.parse_args(argv)
     try:
@@ -298,9 +294,8 @@ def main(argv: list[str] | None = None) -> int:
         print("railslosh: interrupted before the run started; nothing written", file=sys.stderr)
         return _signal_status()
     except OSError as exc:  # a full disk, a file-size limit, a folder that cannot be written
-        where = exc.filename or "a file (a result, or Numba's kernel cache)"
-        print(f"railslosh: error: cannot write {where}: {exc.strerror or exc}; what was written before "
-              "it (the last checkpoint included) is kept, nothing is left half-written", file=sys.stderr)
+        print(f"railslosh: error: {cannot_write(exc)}; what was written before it (the last checkpoint "
+              "included) is kept, nothing is left half-written", file=sys.stderr)
         return 2
 
 

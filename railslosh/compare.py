@@ -1,8 +1,10 @@
 """``railslosh compare RUN RUN...``: any runs side by side (issue #28 item 3).
 
 Reads each run directory's ``summary.json`` and ``timeseries.nc`` (nothing else, nothing
-executed) and writes into ``--out`` (default ``runs/compare``; never a folder that holds a
-run's or a sweep's results):
+executed), or an OpenFOAM case's ``forces`` output (``railslosh export openfoam``: the
+liquid's force and moment on the tank in tank axes, means over the exported run's output
+interval; io/openfoam.read_case), and writes into ``--out`` (default ``runs/compare``; never a
+folder that holds a run's or a sweep's results):
 
 - ``compare.md`` / ``compare.csv``: every summary key (``railslosh.summary.SUMMARY``, with its
   label and unit) that some run has, one column per run and, for numbers, each run's
@@ -42,8 +44,13 @@ def _read_run(path: Path) -> tuple[dict, Any]:
 
     s, ts = path / "summary.json", path / "timeseries.nc"
     if not (s.is_file() and ts.is_file()):
+        from .io.openfoam import forces_files, read_case
+
+        if forces_files(path):  # an OpenFOAM case (railslosh export openfoam): its forces, tank axes
+            return _read_case(path, read_case)
         raise ScenarioError("RUN", str(path), "no summary.json and timeseries.nc here: not a run directory "
-                            "(run 'railslosh run SCENARIO.toml --out DIR' first)")
+                            "(run 'railslosh run SCENARIO.toml --out DIR' first), nor an OpenFOAM case with "
+                            "postProcessing/<forces>/<time>/force.dat")
     try:
         summary = json.loads(s.read_bytes().decode("utf-8"))
     except (OSError, ValueError) as exc:
@@ -58,6 +65,18 @@ def _read_run(path: Path) -> tuple[dict, Any]:
                             "re-run it") from None
     if "time" not in ds.coords:
         raise ScenarioError("RUN", str(path), "timeseries.nc has no time axis: not a railslosh run")
+    return summary, ds
+
+
+def _read_case(path: Path, read_case: Any) -> tuple[dict, Any]:
+    """(summary, Dataset) of an OpenFOAM case's forces (io/openfoam.read_case); a one-line
+    ScenarioError naming RUN when they cannot be read or hold no rows."""
+    try:
+        summary, ds = read_case(path)
+    except (OSError, ValueError) as exc:
+        raise ScenarioError("RUN", str(path), f"the case's force.dat cannot be read ({type(exc).__name__})") from None
+    if not len(ds["time"]):
+        raise ScenarioError("RUN", str(path), "the case's force.dat holds no rows yet: run its Allrun first")
     return summary, ds
 
 

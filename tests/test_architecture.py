@@ -22,10 +22,10 @@ LAYERS: tuple[tuple[str, ...], ...] = (
      "train_exchange", "train_coupling", "train_model", "train_workers", "train_dask"),  # models (own the state)
     ("scenario", "input_checks", "presets"),                     # the schema and its vehicle data
     ("build", "memory", "summary", "io", "io.atomic", "io.motion_table", "io.timeseries", "io.checkpoint",
-     "io.fields", "io.vtk_xml", "io.tank_surface", "io.outdir"),
+     "io.fields", "io.vtk_xml", "io.tank_surface", "io.outdir", "io.openfoam"),
     ("plots", "simulation"),
     ("io.results",),
-    ("sweep", "report", "fillmap", "compare", "cli"),
+    ("sweep", "report", "fillmap", "compare", "export_openfoam", "cli"),
 )
 #: physics modules allowed to read the schema: the factory of each package, in one place
 FACTORIES = {"tank.factory"}  # build_tank(TankConfig)

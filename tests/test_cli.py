@@ -175,7 +175,7 @@ def test_train_summary_table_shows_the_in_train_forces(capsys):
          "max_coupler_tension_N": 46657.7, "max_wheel_unloading_vehicle": 2}
     _summary_table(s)
     out = capsys.readouterr().out
-    assert "max coupler compression" in out and "62346" in out and "coupling of max compression" in out
+    assert "max coupler compression" in out and "62.35" in out and "kN" in out and "coupling of max compression" in out
     assert "peak slosh force" not in out
     _summary_table({"slosh_model": "rigid", "complete": True, "stopping_distance_m": 22.5})
     out = capsys.readouterr().out
