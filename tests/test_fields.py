@@ -88,6 +88,10 @@ def test_tank_surface_encloses_the_tank_volume(kw):
     p, t, part = tank_surface(tank)
     vol, _ = _volume_area(p, t, part == 0)
     assert vol == pytest.approx(tank.volume, rel=1.5e-3)
+    # no triangle of zero area: there were 384 where two torispherical head pieces meet (a ring
+    # twice) and 192 at an ellipsoidal apex (a ring of radius 1.5e-8 m)
+    a, b, c = (p[t[:, k]] for k in range(3))
+    assert np.linalg.norm(np.cross(b - a, c - a), axis=1).min() > 1e-9
 
 
 def test_baffle_plates_have_their_openings():

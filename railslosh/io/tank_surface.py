@@ -62,7 +62,9 @@ def _profile(tank) -> list[tuple[float, float]]:
         for x0, x1, conic in tank.head.pieces:
             xi = x0 + (x1 - x0) * 0.5 * (1 - np.cos(np.linspace(0, np.pi, N_HEAD)))
             head += list(zip(xi, conic_rho(conic, xi), strict=True))
-        head = sorted(set(head))
+        head.sort()
+        tol = 1e-9 * tank.radius  # a piece's last point is the next one's first: one ring there, not
+        head = [q for k, q in enumerate(head) if k == 0 or q[0] - head[k - 1][0] > tol]  # two of zero width
     rear = [(-half - xi, r) for xi, r in reversed(head)] or [(-half, tank.radius)]
     front = [(half + xi, r) for xi, r in head] or [(half, tank.radius)]
     return rear + front
@@ -72,12 +74,13 @@ def _cylinder(mesh: _Mesh, tank) -> None:
     t = np.linspace(0, 2 * np.pi, N_AROUND, endpoint=False)
     ring = np.column_stack([np.cos(t), np.sin(t)])
     prof = _profile(tank)
-    rings = [np.array([[x, 0.0, 0.0]]) if r <= 1e-9 * tank.radius else np.column_stack([np.full(N_AROUND, x), r * ring])
+    tip = 1e-6 * tank.radius  # a head's apex: the conic's r there is sqrt round-off (1.5e-8 m), not a ring
+    rings = [np.array([[x, 0.0, 0.0]]) if r <= tip else np.column_stack([np.full(N_AROUND, x), r * ring])
              for x, r in prof]
     for a, b in zip(rings[:-1], rings[1:], strict=True):
         mesh.strip(a, b, 0)
     for (x, r), sign in ((prof[0], -1), (prof[-1], 1)):  # outward: -x at the rear, +x at the front
-        if r > 1e-9 * tank.radius:  # a flat end
+        if r > tip:  # a flat end
             mesh.fan(x, r * ring[::sign], 0)
 
 
