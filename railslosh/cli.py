@@ -184,6 +184,10 @@ def cmd_run(args) -> int:
             check_restart(sc, restart)
         t0 = time.perf_counter()  # the set-up (and the kernels' compilation) before the progress bar
         model = build_model(plan, args.workers, args.scheduler)
+        if compiling:  # the time loop's own kernels too: one step taken and undone
+            from .simulation import warm_up
+
+            warm_up(model, plan.dt)
         setup = time.perf_counter() - t0
         if compiling:
             print(f"railslosh: model built, kernels ready in {setup:.0f} s", file=sys.stderr, flush=True)

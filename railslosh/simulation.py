@@ -207,6 +207,17 @@ def simulate(scenario, callbacks: list[Callback] | None = None, wall_time_limit:
             model.close()
 
 
+def warm_up(model: Model, dt: float) -> None:
+    """One exchange step taken and undone (checkpoint, ``advance(dt)``, restore): every kernel
+    the time loop calls is compiled before the loop and its progress line start. ``restore``
+    continues bit for bit (the restart's contract), so the run is the one it would have been."""
+    import copy
+
+    saved = copy.deepcopy(model.checkpoint())
+    model.advance(dt)
+    model.restore(saved)
+
+
 def _simulate(scenario, plan: Plan, model: Model, callbacks, wall_time_limit, fields_dir, checkpoint_dir,
               restart, setup_time: float | None = None) -> Result:
     """``simulate``'s run of a built model."""

@@ -323,3 +323,30 @@ def test_a_second_simulation_goes_on_to_its_stop_time():
     _, b = build(sc)
     Simulation(b, 2.0, 0.01).run()
     assert np.array_equal(a.y, b.y)
+
+
+@pytest.mark.parametrize("data", [
+    {"slosh": {"model": "rigid"}, "run": {"end_time": 3.0}},
+    {"slosh": {"model": "mechanical"}, "run": {"end_time": 3.0}},
+    {"wagon": {"preset": "paper"}, "slosh": {"model": "cfd", "cells": 1500}, "run": {"end_time": 0.5}},
+    {"slosh": {"model": "mechanical"}, "run": {"end_time": 2.0},
+     "train": {"vehicles": [{"kind": "vehicle", "preset": "db151"}, {"kind": "tank_wagon", "count": 2}]}},
+], ids=["rigid", "mechanical", "cfd", "train"])
+def test_the_warm_up_step_leaves_the_run_as_it_was(data):
+    """Issue #28 item 1: a cold first run compiles the time loop's kernels too before its
+    progress line (``simulation.warm_up``: one exchange step taken and undone). The run after
+    it is the run without it, bit for bit: every output and summary figure but wall times."""
+    from conftest import TIMING
+
+    from railslosh.simulation import warm_up
+
+    sc = scenario_from_dict(data)
+    plan, model = build(sc)
+    warm_up(model, plan.dt)
+    warm = simulate(sc, plan=plan, model=model)
+    cold = simulate(sc)
+    assert warm.summary["complete"] and cold.summary["complete"]
+    assert ({k: v for k, v in warm.summary.items() if k not in TIMING}
+            == {k: v for k, v in cold.summary.items() if k not in TIMING})
+    for v in cold.timeseries.data_vars:
+        assert np.array_equal(warm.timeseries[v].values, cold.timeseries[v].values, equal_nan=True), v
