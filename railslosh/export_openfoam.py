@@ -37,7 +37,9 @@ from typing import Any
 import numpy as np
 
 from .errors import ScenarioError
+from .io.motion_table import motion_text
 from .io.openfoam import CASE_AXES, acceleration_table, clean_surface, stl_text, vec, write_dict
+from .scenario import MAX_CELLS, MIN_CELLS
 
 #: the file railslosh writes into every case it exports (what compare and --overwrite look for)
 MARKER = "railslosh_case.json"
@@ -99,13 +101,12 @@ def _read_source(run: Path) -> tuple[dict, Any, Any, Any]:
     return summary, ds, sc, build_tank(sc.tank)
 
 
-def motion_rows(run: Path, ds: Any, gravity: float) -> np.ndarray:
+def run_motion(run: Path, ds: Any, gravity: float) -> np.ndarray:
     """The run's tank motion as motion-table rows (docs/conventions.md, *Motion tables*):
-    ``tank_motion.csv`` where the run wrote one, else the time series' g_eff, omega and alpha
-    turned into that form by io/motion_table.py's writer (into a temporary file, read back)."""
-    import tempfile
-
-    from .io.motion_table import read_motion_table, write_motion_rows
+    ``tank_motion.csv`` where the run wrote one, else the time series' g_eff, omega and alpha in
+    that form (io/motion_table.py), parsed and checked like a file."""
+    from .io.motion_table import motion_rows, motion_text, read_motion_table
+    from .motion import parse_motion_table
 
     table = run / "tank_motion.csv"
     if table.is_file():
@@ -113,10 +114,8 @@ def motion_rows(run: Path, ds: Any, gravity: float) -> np.ndarray:
     if not all(v in ds for v in ("g_eff", "omega", "alpha")):
         raise ScenarioError("RUN", str(run), "has no tank_motion.csv and its timeseries.nc no g_eff, omega, alpha: "
                             "rerun it with --set output.motion_table=true")
-    with tempfile.TemporaryDirectory() as tmp:
-        p = write_motion_rows(ds["time"].values, ds["g_eff"].values, ds["omega"].values, ds["alpha"].values,
-                              Path(tmp) / "tank_motion.csv", gravity)
-        return read_motion_table(str(p))
+    rows = motion_rows(ds["time"].values, ds["g_eff"].values, ds["omega"].values, ds["alpha"].values, gravity)
+    return parse_motion_table(motion_text(rows), str(run / "timeseries.nc"))
 
 
 def gas_properties(gas: str, rho_l: float, gas_density: float) -> tuple[float, float, str]:
@@ -204,7 +203,7 @@ def stl(tank: Any) -> str:
 def plan_case(run: Path, cells: int | None = None, end: float | None = None) -> tuple[Case, Any]:
     """Read RUN and work out the case (no file written): (Case, tank)."""
     summary, ds, sc, tank = _read_source(run)
-    rows = motion_rows(run, ds, sc.run.gravity)
+    rows = run_motion(run, ds, sc.run.gravity)
     t_end = float(summary.get("end_time_s") or rows[-1, 0])
     if end is not None:
         if not 0 < end:
@@ -214,8 +213,8 @@ def plan_case(run: Path, cells: int | None = None, end: float | None = None) -> 
         h = sc.slosh.cell_size
         lo_t, hi_t = tank.bounds()
         cells = int(round(np.prod(hi_t - lo_t) / h**3)) if h else int(sc.slosh.cells)
-    if not 1000 <= cells <= 20_000_000:
-        raise ScenarioError("--cells", cells, "1000 .. 2e7 cells over the tank's bounding box")
+    if not MIN_CELLS <= cells <= MAX_CELLS:
+        raise ScenarioError("--cells", cells, f"{MIN_CELLS:,} .. {MAX_CELLS:,} cells over the tank's bounding box")
     rho_l = float(sc.liquid.density)
     mass = summary.get("liquid_mass_kg")
     volume = float(mass) / rho_l if mass else float(sc.liquid.fill) * tank.volume
@@ -659,7 +658,7 @@ def _write_case(c: Case, tank: Any, o: Path) -> list[Path]:
                     "uniformDimensionedVectorField"),
          write_dict(o, "constant/fvOptions", fv_options()),
          atomic_text(o / "constant/acceleration.dat", acceleration_table(hold)),
-         atomic_text(o / "constant/tank_motion.csv", _motion_csv(c.rows))]
+         atomic_text(o / "constant/tank_motion.csv", motion_text(c.rows))]
     for d in ("0.orig", "0"):
         for name, (cls, body) in fields().items():
             w.append(write_dict(o, f"{d}/{name}", body, cls))
@@ -678,12 +677,6 @@ def _write_case(c: Case, tank: Any, o: Path) -> list[Path]:
 def _mk(p: Path) -> Path:
     p.parent.mkdir(parents=True, exist_ok=True)
     return p
-
-
-def _motion_csv(rows: np.ndarray) -> str:
-    from .motion import MOTION_COLUMNS
-
-    return ", ".join(MOTION_COLUMNS) + "\n" + "".join(", ".join(f"{v + 0.0:.17g}" for v in r) + "\n" for r in rows)
 
 
 def export_openfoam(run: str | Path, out: str | Path, cells: int | None = None, end: float | None = None,

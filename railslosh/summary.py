@@ -343,13 +343,19 @@ def _extreme(ts: np.ndarray, F: np.ndarray) -> tuple[float, int, float]:
     return max(float(F[k, j]), 0.0), int(j) + 1, float(ts[k])
 
 
-def _worst_wheel(ts: np.ndarray, P0: np.ndarray | None, P: np.ndarray | None) -> dict:
-    """The wheel (1-based, outputs' 'wheel') and time of the largest (P0 - P) / P0 (samples,
-    wheels); P (samples, wheels) or (samples, vehicles, wheels); nulls without wheels."""
-    if P is None or P0 is None or not np.size(P):
-        return {"max_wheel_unloading_wheel": None, "max_wheel_unloading_time_s": None}
+def _worst_unloading(P0: np.ndarray, P: np.ndarray) -> tuple[float, tuple]:
+    """The largest (P0 - P) / P0 over P's samples and wheels (P (samples, wheels) or (samples,
+    vehicles, wheels); NaN, a rigid vehicle's, never counts) and its index in P."""
     ratio = np.nan_to_num((np.asarray(P0)[None] - P) / np.asarray(P0)[None], nan=-np.inf)
     at = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+    return float(ratio[at]), at
+
+
+def _worst_wheel(ts: np.ndarray, P0: np.ndarray | None, P: np.ndarray | None) -> dict:
+    """The wheel (1-based, outputs' 'wheel') and time of :func:`_worst_unloading`; nulls without wheels."""
+    if P is None or P0 is None or not np.size(P):
+        return {"max_wheel_unloading_wheel": None, "max_wheel_unloading_time_s": None}
+    at = _worst_unloading(P0, P)[1]
     return {"max_wheel_unloading_wheel": int(at[-1]) + 1, "max_wheel_unloading_time_s": float(ts[at[0]])}
 
 
@@ -375,11 +381,10 @@ def _train(arrays: dict, info: dict, events: dict) -> dict:
     out["train_stopping_distance_m"] = events["stop_distance"]
     P0, P = info["vehicle_initial_wheel_loads_N"], arrays.get("vehicle_wheel_load")
     if P is not None and np.isfinite(P0).any():
-        ratio = np.nan_to_num((P0[None] - P) / P0[None], nan=-np.inf)
-        k, i, w = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
-        out["max_wheel_unloading_ratio"] = float(ratio[k, i, w])
+        ratio, (k, i, w) = _worst_unloading(P0, P)
+        out["max_wheel_unloading_ratio"] = ratio
         out["max_wheel_unloading_vehicle"] = int(i) + 1
-        out.update(_worst_wheel(ts, P0, P))
+        out["max_wheel_unloading_wheel"], out["max_wheel_unloading_time_s"] = int(w) + 1, float(ts[k])
         out["min_wheel_load_N"] = float(np.nanmin(P))
     return out
 

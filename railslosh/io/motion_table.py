@@ -12,7 +12,7 @@ import numpy as np
 from ..errors import ScenarioError
 from ..input_checks import read_text
 from ..motion import MOTION_COLUMNS, parse_motion_table
-from .atomic import atomic_write
+from .atomic import atomic_text
 
 _KEY = "motion.file"
 
@@ -35,13 +35,22 @@ def write_motion_table(ds, path: str | Path, gravity: float) -> Path:
                              path, gravity)
 
 
-def write_motion_rows(time: np.ndarray, g_eff: np.ndarray, omega: np.ndarray, alpha: np.ndarray,
-                      path: str | Path, gravity: float) -> Path:
-    """The motion table of the tank kinematics at the times ``time`` (s): g_eff (m/s^2), omega
-    (rad/s), alpha (rad/s^2), each (len(time), 3) in tank axes; (ax, ay, az) = (0, 0, g) - g_eff."""
-    path = Path(path)
+def motion_rows(time: np.ndarray, g_eff: np.ndarray, omega: np.ndarray, alpha: np.ndarray,
+                gravity: float) -> np.ndarray:
+    """The motion-table rows of the tank kinematics at the times ``time`` (s): g_eff (m/s^2),
+    omega (rad/s), alpha (rad/s^2), each (len(time), 3) in tank axes; (ax, ay, az) = (0, 0, g) - g_eff."""
     a = -np.array(g_eff, float)
     a[:, 2] += gravity
-    rows = np.column_stack([time, a, omega, alpha]) + 0.0  # no "-0"
-    return atomic_write(path, lambda p: np.savetxt(p, rows, delimiter=", ", header=", ".join(MOTION_COLUMNS),
-                                                   comments="", fmt="%.17g"))
+    return np.column_stack([time, a, omega, alpha]) + 0.0  # no "-0"
+
+
+def motion_text(rows: np.ndarray) -> str:
+    """Motion-table rows as the file's text: the header, then every value to 17 significant digits."""
+    return (", ".join(MOTION_COLUMNS) + "\n"
+            + "".join(", ".join(f"{v + 0.0:.17g}" for v in r) + "\n" for r in np.asarray(rows, float)))
+
+
+def write_motion_rows(time: np.ndarray, g_eff: np.ndarray, omega: np.ndarray, alpha: np.ndarray,
+                      path: str | Path, gravity: float) -> Path:
+    """The motion table (:func:`motion_rows`) written to ``path`` atomically."""
+    return atomic_text(Path(path), motion_text(motion_rows(time, g_eff, omega, alpha, gravity)))

@@ -69,9 +69,7 @@ def _die_with_parent(parent: int) -> None:
             time.sleep(WATCH_INTERVAL)
             try:
                 os.kill(parent, 0)
-            except ProcessLookupError:
-                os._exit(1)
-            except PermissionError:  # a process of another user took the number: ours has gone
+            except (ProcessLookupError, PermissionError):  # gone (or its number another user's process)
                 os._exit(1)
 
     threading.Thread(target=watch, name="railslosh-parent-watch", daemon=True).start()
