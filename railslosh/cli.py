@@ -128,8 +128,12 @@ def _compile_notice(sc, quiet: bool) -> bool:
         where = Path(cache_dir).rglob(f"{src.stem}.*.nbi") if cache_dir else src.parent.joinpath(
             "__pycache__").glob(f"{src.stem}.*.nbi")
         if not any(p.stat().st_mtime >= src.stat().st_mtime for p in where):
-            print("railslosh: compiling kernels (first run only: one to two minutes with the CFD, about 20 s "
-                  "without) ...", file=sys.stderr, flush=True)
+            from .precompile import MAX_PROCESSES, cores, estimate, profile_of
+
+            est, n = estimate(profile_of(sc)), min(cores(), MAX_PROCESSES)
+            about = (f"about {est:.0f} s, {n} processes" if est is not None and n >= 2 else
+                     "one to two minutes with the CFD, about 20 s without")
+            print(f"railslosh: compiling kernels (first run only: {about}) ...", file=sys.stderr, flush=True)
             return True
     return False
 
@@ -140,6 +144,24 @@ def _output_dir(args, out: Path):
 
     own = bool(args.restart) and Path(args.restart).resolve() == out.resolve()
     return OutputDir(out, "run", overwrite=args.overwrite, own=own)
+
+
+def _build(sc, plan, args, compiling: bool):
+    """The run's model. On a cold cache (``compiling``) the recorded kernels are compiled by all
+    the cores at once before the set-up calls them (``precompile``), and the time loop's own
+    ones by one exchange step taken and undone (``simulation.warm_up``) after it."""
+    from .build import build_model
+
+    if compiling:
+        from .precompile import precompile, profile_of
+
+        precompile(profile_of(sc))
+    model = build_model(plan, args.workers, args.scheduler)
+    if compiling:
+        from .simulation import warm_up
+
+        warm_up(model, plan.dt)
+    return model
 
 
 def cmd_run(args) -> int:
@@ -176,18 +198,12 @@ def cmd_run(args) -> int:
         raise KeyboardInterrupt
     with od:  # --out claimed (checked) first: nothing is said about compiling before that
         compiling = restart is None and _compile_notice(sc, args.quiet)
-        from .build import build_model
-
         if restart is not None:  # a checkpoint of another scenario is refused before the model is built
             from .io.checkpoint import check_restart
 
             check_restart(sc, restart)
         t0 = time.perf_counter()  # the set-up (and the kernels' compilation) before the progress bar
-        model = build_model(plan, args.workers, args.scheduler)
-        if compiling:  # the time loop's own kernels too: one step taken and undone
-            from .simulation import warm_up
-
-            warm_up(model, plan.dt)
+        model = _build(sc, plan, args, compiling)
         setup = time.perf_counter() - t0
         if compiling:
             print(f"railslosh: model built, kernels ready in {setup:.0f} s", file=sys.stderr, flush=True)

@@ -25,7 +25,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
      "io.fields", "io.vtk_xml", "io.tank_surface", "io.outdir", "io.openfoam"),
     ("plots", "simulation"),
     ("io.results",),
-    ("sweep", "report", "fillmap", "compare", "export_openfoam", "cli"),
+    ("sweep", "report", "fillmap", "compare", "export_openfoam", "cli", "precompile"),
 )
 #: physics modules allowed to read the schema: the factory of each package, in one place
 FACTORIES = {"tank.factory"}  # build_tank(TankConfig)

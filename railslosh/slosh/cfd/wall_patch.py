@@ -118,7 +118,7 @@ def face_load(
     return F * n0, F * n1, F * n2, m0, m1, m2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)  # not inlined: compile time (the set-up's, or the gas's branch)
 def gas_wall(
     i: int, j: int, k: int, xc: float, yc: float, zc: float, pw: float, vc: float, ax: np.ndarray,
     ay: np.ndarray, az: np.ndarray, h: np.ndarray, ymir: bool, ay_mir: np.ndarray, part: np.ndarray,
@@ -154,7 +154,7 @@ def gas_wall(
     add_load(part, i, px, py, pz, pw * W0, pw * W1, pw * W2)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)  # not inlined: compile time (the set-up's, or the gas's branch)
 def add_load(part: np.ndarray, i: int, x: float, y: float, z: float, F0: float, F1: float, F2: float) -> None:
     """part[i, 0:3] += F, part[i, 3:6] += r x F (the force F applied at r = (x, y, z))."""
     e0, e1, e2 = cross(x, y, z, F0, F1, F2)
@@ -184,7 +184,7 @@ def patch_area(
             (az[i, j, k] - az[i, j, k + 1]) * h[0] * h[1])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)  # not inlined: compile time (the set-up's, or the gas's branch)
 def patch_frame(
     i: int, j: int, k: int, vc: float, ax: np.ndarray, ay: np.ndarray, az: np.ndarray, h: np.ndarray,
     ymir: bool, ay_mir: np.ndarray,
@@ -218,7 +218,7 @@ def patch_frame(
     return W0, W1, W2, q0, q1, q2, t10, t11, t12, t20, t21, t22
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)  # not inlined: compile time (the set-up's, or the gas's branch)
 def sample_point(
     i: int, j: int, k: int, a: int, b: int, q0: float, q1: float, q2: float, t10: float, t11: float, t12: float,
     t20: float, t21: float, t22: float, lo: np.ndarray, h: np.ndarray,
@@ -235,7 +235,7 @@ def sample_point(
     return ok, lo[0] + (i + e0) * h[0], lo[1] + (j + e1) * h[1], lo[2] + (k + e2) * h[2]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)  # not inlined: compile time (the set-up's, or the gas's branch)
 def fallback_point(
     i: int, j: int, k: int, q0: float, q1: float, q2: float, lo: np.ndarray, h: np.ndarray
 ) -> tuple[float, float, float]:
