@@ -72,10 +72,17 @@ def advection_term(
     q0 = q[i, j, k]
     tot = 0.0
     for e in range(3):
-        qm2 = at_clamped(q, i, j, k, e, -2, d, ymir)
-        qm1 = at_clamped(q, i, j, k, e, -1, d, ymir)
-        qp1 = at_clamped(q, i, j, k, e, 1, d, ymir)
-        qp2 = at_clamped(q, i, j, k, e, 2, d, ymir)
+        qm2 = qm1 = qp1 = qp2 = 0.0
+        for t in range(4):  # one call site, not four (compile time): shifts -2, -1, 1, 2
+            qs = at_clamped(q, i, j, k, e, t - 2 if t < 2 else t - 1, d, ymir)
+            if t == 0:
+                qm2 = qs
+            elif t == 1:
+                qm1 = qs
+            elif t == 2:
+                qp1 = qs
+            else:
+                qp2 = qs
         if e == d:
             ap = 0.5 * (q0 + qp1)
             am = 0.5 * (qm1 + q0)

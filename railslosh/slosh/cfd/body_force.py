@@ -47,16 +47,18 @@ def body_term(
     z = lo[2] + (k + (0.0 if d == 2 else 0.5)) * h[2]
     f = g[d]
     if om[0] != 0.0 or om[1] != 0.0 or om[2] != 0.0:
-        hd = 0.5 * h[d]
-        if d == 0:
-            f -= (_phi_c(om, x + hd, y, z) - _phi_c(om, x - hd, y, z)) / h[d]
-        elif d == 1:
-            f -= (_phi_c(om, x, y + hd, z) - _phi_c(om, x, y - hd, z)) / h[d]
-        else:
-            f -= (_phi_c(om, x, y, z + hd) - _phi_c(om, x, y, z - hd)) / h[d]
-        u0 = velocity_at_face(d, 0, vel, i, j, k)
-        u1 = velocity_at_face(d, 1, vel, i, j, k)
-        u2 = velocity_at_face(d, 2, vel, i, j, k)
+        hd = 0.5 * h[d]  # one call site per helper, not three (compile time): x + 0.0 is x
+        ex, ey, ez = (hd if d == 0 else 0.0), (hd if d == 1 else 0.0), (hd if d == 2 else 0.0)
+        f -= (_phi_c(om, x + ex, y + ey, z + ez) - _phi_c(om, x - ex, y - ey, z - ez)) / h[d]
+        u0 = u1 = u2 = 0.0
+        for e in range(3):
+            ue = velocity_at_face(d, e, vel, i, j, k)
+            if e == 0:
+                u0 = ue
+            elif e == 1:
+                u1 = ue
+            else:
+                u2 = ue
         if d == 0:
             f -= 2.0 * (om[1] * u2 - om[2] * u1)
         elif d == 1:

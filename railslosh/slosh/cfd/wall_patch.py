@@ -47,7 +47,7 @@ def cross(a0: float, a1: float, a2: float, b0: float, b1: float, b2: float):
     return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)  # not inlined (compile time): scalars and one array, on the few flat wall faces
 def face_load(
     pref: float,
     rx: float,
