@@ -109,12 +109,11 @@ def _signal_status() -> int:
 
 
 def _compile_notice(sc, quiet: bool) -> bool:
-    """Say so before the first kernel call when numba's cache of the kernels this run uses is
-    cold (no index file newer than the source: the first run, or the code changed)."""
+    """Whether numba's cache of the kernels this run uses is cold (no index file newer than the
+    source: the first run, or the code changed); unless ``quiet``, say so before the first
+    kernel is compiled, with the recorded time of the parallel compile (``precompile``)."""
     import os
 
-    if quiet:
-        return False
     root = Path(__file__).resolve().parent
     sources = [root / "wagon" / "kernels.py"] if sc.run.mode == "coupled" else []
     if sc.slosh.model == "cfd":
@@ -128,12 +127,13 @@ def _compile_notice(sc, quiet: bool) -> bool:
         where = Path(cache_dir).rglob(f"{src.stem}.*.nbi") if cache_dir else src.parent.joinpath(
             "__pycache__").glob(f"{src.stem}.*.nbi")
         if not any(p.stat().st_mtime >= src.stat().st_mtime for p in where):
-            from .precompile import MAX_PROCESSES, cores, estimate, profile_of
+            if not quiet:
+                from .precompile import estimate, profile_of
 
-            est, n = estimate(profile_of(sc)), min(cores(), MAX_PROCESSES)
-            about = (f"about {est:.0f} s, {n} processes" if est is not None and n >= 2 else
-                     "one to two minutes with the CFD, about 20 s without")
-            print(f"railslosh: compiling kernels (first run only: {about}) ...", file=sys.stderr, flush=True)
+                est = estimate(profile_of(sc))
+                about = ("one to two minutes with the CFD, about 20 s without" if est is None else
+                         f"about {est[0]:.0f} s, {est[1]} process{'es' if est[1] > 1 else ''}")
+                print(f"railslosh: compiling kernels (first run only: {about}) ...", file=sys.stderr, flush=True)
             return True
     return False
 
@@ -205,7 +205,7 @@ def cmd_run(args) -> int:
         t0 = time.perf_counter()  # the set-up (and the kernels' compilation) before the progress bar
         model = _build(sc, plan, args, compiling)
         setup = time.perf_counter() - t0
-        if compiling:
+        if compiling and not args.quiet:
             print(f"railslosh: model built, kernels ready in {setup:.0f} s", file=sys.stderr, flush=True)
         cb, prog = _progress(sc.run.end_time, args.quiet)
         try:

@@ -173,14 +173,15 @@ def precompile(profile: str, workers: int | None = None, path: Path = SIGNATURES
     return len(entries), len(shares)
 
 
-def estimate(profile: str, workers: int | None = None, path: Path = SIGNATURES) -> float | None:
-    """The recorded compile time of a profile's kernels shared by ``workers`` processes
-    (the longest share), s; None where the profile is not recorded."""
+def estimate(profile: str, workers: int | None = None, path: Path = SIGNATURES) -> tuple[float, int] | None:
+    """The recorded compile time of a profile's kernels shared as ``precompile`` shares them
+    (the longest share, s) and the processes it uses; None where the profile is not recorded."""
     entries = load_profiles(path).get(profile)
     if not entries:
         return None
     n = max(1, min(workers or min(cores(), MAX_PROCESSES), len({unit_of(e[0]) for e in entries})))
-    return max(sum(e[2] for e in share) for share in plan_units(entries, n))
+    shares = plan_units(entries, n)
+    return max(sum(e[2] for e in share) for share in shares), len(shares)
 
 
 # ---------------------------------------------------------------------------- recording

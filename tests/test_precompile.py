@@ -48,7 +48,10 @@ def test_units_stay_whole_and_go_longest_first_to_the_least_loaded_process():
     assert [sorted(e[0].rsplit(".", 1)[1] for e in s) for s in shares] == [
         ["advance", "dot", "rhs", "rotation"], ["reconstruct", "wall_cells", "wall_loads"]]
     assert len(pc.plan_units(entries, 9)) == 4  # never more processes than units
-    assert pc.estimate(MAIN_JOB, 1) == pytest.approx(sum(e[2] for e in pc.load_profiles()[MAIN_JOB]))
+    assert pc.estimate(MAIN_JOB, 1) == (pytest.approx(sum(e[2] for e in pc.load_profiles()[MAIN_JOB])), 1)
+    seconds, n = pc.estimate(MAIN_JOB, 2)
+    assert n == 2 and seconds == max(sum(e[2] for e in s) for s in pc.plan_units(pc.load_profiles()[MAIN_JOB], 2))
+    assert pc.estimate("wagon-coupled-rigid", 4)[1] == 1  # one unit: one process
 
 
 def test_the_shipped_list_is_what_the_main_job_calls():

@@ -48,12 +48,15 @@ def cmd_sweep(args: Any) -> int:
             print(f"{c.name}\t{c.kind}\t{ov}")
         return 0
     check_path(out)  # before anything runs
-    if not args.quiet:  # the workers compile what a cold numba cache lacks: say so once
-        from ..cli import _compile_notice
+    from ..cli import _compile_notice
+    from ..precompile import precompile, profile_of
 
-        for sc in {(c.scenario.run.mode, c.scenario.slosh.model): c.scenario for c in study.cases}.values():
-            if _compile_notice(sc, False):
-                break
+    said = args.quiet  # a cold numba cache: said once; each kind of case's recorded kernels compiled on
+    for sc in {profile_of(c.scenario): c.scenario for c in study.cases}.values():  # every core first
+        if _compile_notice(sc, said):
+            said = True
+            if args.scheduler is None:  # a cluster's workers have caches of their own
+                precompile(profile_of(sc))
     _TERM["n"] = 0
     before = signal.signal(signal.SIGTERM, _terminate)
     t0 = time.perf_counter()
