@@ -158,11 +158,18 @@ def precompile(profile: str, workers: int | None = None, path: Path = SIGNATURES
         return None
     shares = plan_units(entries, n)
     ctx = multiprocessing.get_context("spawn")  # a fresh interpreter: no threads or numba state inherited
-    procs = [ctx.Process(target=_worker, args=(share, os.getpid()), daemon=True) for share in shares[1:]]
+    procs, mine = [], list(shares[0])
     try:
-        for p in procs:
-            p.start()
-        for problem in compile_unit(shares[0])[0]:  # this process's share, while the others compile theirs
+        for share in shares[1:]:
+            p = ctx.Process(target=_worker, args=(share, os.getpid()), daemon=True)
+            try:
+                p.start()
+            except OSError as e:  # no process to be had (a limit): this one compiles that share too
+                print(f"railslosh: no compiling process ({e}); compiling in this one", file=sys.stderr)
+                mine += share
+                continue
+            procs.append(p)
+        for problem in compile_unit(mine)[0]:  # this process's share, while the others compile theirs
             print(f"railslosh: kernel not precompiled (the run compiles it): {problem}", file=sys.stderr)
         for p in procs:
             p.join()
@@ -170,7 +177,7 @@ def precompile(profile: str, workers: int | None = None, path: Path = SIGNATURES
         for p in procs:
             if p.is_alive():
                 p.kill()
-    return len(entries), len(shares)
+    return len(entries), len(procs) + 1
 
 
 def estimate(profile: str, workers: int | None = None, path: Path = SIGNATURES) -> tuple[float, int] | None:

@@ -101,3 +101,25 @@ def test_one_core_or_an_unknown_profile_compiles_as_it_goes():
     assert pc.precompile(MAIN_JOB, 1) is None
     assert pc.precompile("wagon-coupled-no-such-model") is None
     assert pc.estimate("wagon-coupled-no-such-model") is None
+
+
+def test_a_process_that_cannot_start_leaves_its_share_to_this_one(monkeypatch, capsys):
+    """No process to be had (e.g. a process limit): the share is compiled here, the run goes on."""
+    import multiprocessing
+
+    class NoStart:
+        def __init__(self, *a, **k):
+            pass
+
+        def start(self):
+            raise OSError(11, "Resource temporarily unavailable")
+
+    done = []
+    ctx = multiprocessing.get_context("spawn")
+    monkeypatch.setattr(type(ctx), "Process", NoStart, raising=False)
+    monkeypatch.setattr(pc, "compile_unit", lambda entries: (done.extend(entries) or [], 0.0))
+    entries = pc.load_profiles()[MAIN_JOB]
+    assert pc.precompile(MAIN_JOB, 2) == (len(entries), 1)
+    assert sorted(e[0] for e in done) == sorted(e[0] for e in entries)
+    assert "no compiling process" in capsys.readouterr().err
+
