@@ -85,6 +85,17 @@ def decode_type(name: str):
     return getattr(types, parts[0])
 
 
+def named_types(kernel: str, args) -> list[str] | None:
+    """``encode_type`` of each argument type of a kernel's signature; None (and one line on
+    stderr) where one has no name: the kernel is left out of the list, and a run compiles it
+    itself."""
+    try:
+        return [encode_type(a) for a in args]
+    except ValueError as e:
+        print(f"railslosh.precompile: {kernel} left out: {e}", file=sys.stderr)
+        return None
+
+
 def _dispatcher(kernel: str):
     """The numba dispatcher of a kernel's dotted name (module + qualified name)."""
     module, _, name = kernel.rpartition(".")
@@ -222,8 +233,10 @@ def _record_costs(example: str, settings: tuple) -> list:
             t0, d = stack.pop(), ev.data or {}
             func = getattr(d.get("dispatcher"), "py_func", None)
             if not stack and func is not None and func.__module__.startswith("railslosh"):
-                done.append([f"{func.__module__}.{func.__qualname__}", [encode_type(a) for a in d.get("args")],
-                             round(time.perf_counter() - t0, 2)])
+                name = f"{func.__module__}.{func.__qualname__}"
+                sig = named_types(name, d.get("args"))
+                if sig is not None:
+                    done.append([name, sig, round(time.perf_counter() - t0, 2)])
 
     event.register("numba:compile", _Listener())
     _run_briefly(example, settings)
@@ -244,7 +257,8 @@ def called_kernels(example: str, settings: tuple) -> tuple[str, list]:
     for d in gc.get_objects():
         if isinstance(d, Dispatcher) and d.py_func.__module__.startswith("railslosh"):
             name = f"{d.py_func.__module__}.{d.py_func.__qualname__}"
-            out |= {(name, tuple(encode_type(a) for a in sig)) for sig in d.signatures}
+            named = (named_types(name, sig) for sig in d.signatures)
+            out |= {(name, tuple(sig)) for sig in named if sig is not None}
     return profile, sorted(out)
 
 

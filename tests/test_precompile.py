@@ -36,6 +36,14 @@ def test_types_are_plain_names_that_round_trip_and_nothing_else_is_read():
         pc.encode_type(types.Array(types.float64, 2, "A"))
 
 
+def test_a_kernel_with_a_type_without_a_name_is_left_out_of_the_list(capsys):
+    from numba.core import types
+
+    assert pc.named_types("k", (types.float64, types.Array(types.int64, 1, "C"))) == ["float64", "array int64 1"]
+    assert pc.named_types("railslosh.x.k", (types.float64, types.Array(types.float64, 3, "F"))) is None
+    assert "railslosh.precompile: railslosh.x.k left out: argument type" in capsys.readouterr().err
+
+
 def test_units_stay_whole_and_go_longest_first_to_the_least_loaded_process():
     entries = [["railslosh.wagon.kernels.rhs", [], 5.0], ["railslosh.wagon.rosenbrock.advance", [], 9.0],
                ["railslosh.frame.rotation", [], 1.0], ["railslosh.slosh.cfd.loads.wall_loads", [], 12.0],
