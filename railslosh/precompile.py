@@ -44,7 +44,7 @@ _UNITS = {"wagon": ("railslosh.wagon", "railslosh.frame", "railslosh.slosh.base"
 
 def profile_of(sc) -> str:
     """The profile a scenario's run uses: model, mode, slosh model and (CFD) gas."""
-    kind = "train" if getattr(sc, "train", None) is not None and sc.train.vehicles else "wagon"
+    kind = "train" if sc.train.vehicles else "wagon"
     name = f"{kind}-{sc.run.mode}-{sc.slosh.model}"
     return name + f"-{sc.slosh.gas}" if sc.slosh.model == "cfd" else name
 
@@ -66,8 +66,9 @@ def encode_type(t) -> str:
         if t.layout != "C" or not t.mutable or str(t.dtype) not in _SCALARS:
             raise ValueError(f"argument type {t} is not recorded (only C-contiguous writable arrays)")
         return f"array {t.dtype} {t.ndim}"
-    if str(t) in ("float64", "int64", "bool", "uint8", "int32"):
-        return "boolean" if str(t) == "bool" else str(t)
+    name = "boolean" if str(t) == "bool" else str(t)
+    if name in _SCALARS:
+        return name
     raise ValueError(f"argument type {t} is not recorded")
 
 
@@ -76,13 +77,11 @@ def decode_type(name: str):
     from numba.core import types
 
     parts = name.split()
-    if parts[0] not in (*_SCALARS, "array") or (parts[0] == "array") != (len(parts) == 3) or len(parts) == 2:
-        raise ValueError(f"kernel_signatures.json: type {name!r} is none of {_SCALARS} or 'array DTYPE NDIM'")
-    if parts[0] == "array":
-        if parts[1] not in _SCALARS or not parts[2].isdigit():
-            raise ValueError(f"kernel_signatures.json: type {name!r} is not 'array DTYPE NDIM'")
+    if len(parts) == 1 and parts[0] in _SCALARS:
+        return getattr(types, parts[0])
+    if len(parts) == 3 and parts[0] == "array" and parts[1] in _SCALARS and parts[2].isdigit():
         return types.Array(getattr(types, parts[1]), int(parts[2]), "C")
-    return getattr(types, parts[0])
+    raise ValueError(f"kernel_signatures.json: type {name!r} is none of {_SCALARS} or 'array DTYPE NDIM'")
 
 
 def named_types(kernel: str, args) -> list[str] | None:
@@ -103,18 +102,20 @@ def _dispatcher(kernel: str):
     return getattr(obj, name)
 
 
-def compile_unit(entries: list) -> tuple[list[str], float]:
-    """Compile (or load from the cache) each (kernel, types, cost) entry; returns the problems
-    (one line each: the run then compiles that kernel itself) and the time taken, s."""
+def compile_unit(entries: list) -> list[str]:
+    """Compile (or load from the cache) each (kernel, types, cost) entry; returns the problems,
+    each also one line on stderr (the run then compiles that kernel itself)."""
     import railslosh  # noqa: F401  (sets the package's cache folder)
 
-    t0, problems = time.perf_counter(), []
+    problems = []
     for kernel, sig, _ in entries:
         try:
             _dispatcher(kernel).compile(tuple(decode_type(s) for s in sig))
         except Exception as e:  # noqa: BLE001  (the run compiles what fails here, and says why)
             problems.append(f"{kernel}: {type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}")
-    return problems, time.perf_counter() - t0
+            print(f"railslosh: kernel not precompiled (the run compiles it): {problems[-1]}", file=sys.stderr,
+                  flush=True)
+    return problems
 
 
 def plan_units(entries: list, workers: int) -> list[list]:
@@ -148,12 +149,17 @@ def cores() -> int:
 
 
 def _worker(share: list, parent: int) -> None:
-    """A compiling process: its share, its problems to stderr; it dies with the run (``parent``)."""
+    """A compiling process: its share; it dies with the run (``parent``)."""
     from .sweep.pool import _die_with_parent
 
     _die_with_parent(parent)
-    for p in compile_unit(share)[0]:
-        print(f"railslosh: kernel not precompiled (the run compiles it): {p}", file=sys.stderr, flush=True)
+    compile_unit(share)
+
+
+def _processes(entries: list, workers: int | None) -> int:
+    """How many processes share ``entries``: ``workers``, by default the cores up to
+    ``MAX_PROCESSES``, at most one per unit."""
+    return min(workers or min(cores(), MAX_PROCESSES), len({unit_of(e[0]) for e in entries}))
 
 
 def precompile(profile: str, workers: int | None = None, path: Path = SIGNATURES) -> tuple[int, int] | None:
@@ -164,7 +170,7 @@ def precompile(profile: str, workers: int | None = None, path: Path = SIGNATURES
     import multiprocessing
 
     entries = load_profiles(path).get(profile) or []
-    n = min(workers or min(cores(), MAX_PROCESSES), len({unit_of(e[0]) for e in entries}))
+    n = _processes(entries, workers)
     if n < 2:
         return None
     shares = plan_units(entries, n)
@@ -180,8 +186,7 @@ def precompile(profile: str, workers: int | None = None, path: Path = SIGNATURES
                 mine += share
                 continue
             procs.append(p)
-        for problem in compile_unit(mine)[0]:  # this process's share, while the others compile theirs
-            print(f"railslosh: kernel not precompiled (the run compiles it): {problem}", file=sys.stderr)
+        compile_unit(mine)  # this process's share, while the others compile theirs
         for p in procs:
             p.join()
     finally:
@@ -197,8 +202,7 @@ def estimate(profile: str, workers: int | None = None, path: Path = SIGNATURES) 
     entries = load_profiles(path).get(profile)
     if not entries:
         return None
-    n = max(1, min(workers or min(cores(), MAX_PROCESSES), len({unit_of(e[0]) for e in entries})))
-    shares = plan_units(entries, n)
+    shares = plan_units(entries, max(1, _processes(entries, workers)))
     return max(sum(e[2] for e in share) for share in shares), len(shares)
 
 

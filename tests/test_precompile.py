@@ -125,7 +125,7 @@ def test_a_process_that_cannot_start_leaves_its_share_to_this_one(monkeypatch, c
     done = []
     ctx = multiprocessing.get_context("spawn")
     monkeypatch.setattr(type(ctx), "Process", NoStart, raising=False)
-    monkeypatch.setattr(pc, "compile_unit", lambda entries: (done.extend(entries) or [], 0.0))
+    monkeypatch.setattr(pc, "compile_unit", lambda entries: done.extend(entries) or [])
     entries = pc.load_profiles()[MAIN_JOB]
     assert pc.precompile(MAIN_JOB, 2) == (len(entries), 1)
     assert sorted(e[0] for e in done) == sorted(e[0] for e in entries)

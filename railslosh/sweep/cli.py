@@ -52,11 +52,11 @@ def cmd_sweep(args: Any) -> int:
     from ..precompile import precompile, profile_of
 
     said = args.quiet  # a cold numba cache: said once; each kind of case's recorded kernels compiled on
-    for sc in {profile_of(c.scenario): c.scenario for c in study.cases}.values():  # every core first
+    for profile, sc in {profile_of(c.scenario): c.scenario for c in study.cases}.items():  # every core first
         if _compile_notice(sc, said):
             said = True
             if args.scheduler is None:  # a cluster's workers have caches of their own
-                precompile(profile_of(sc))
+                precompile(profile)
     _TERM["n"] = 0
     before = signal.signal(signal.SIGTERM, _terminate)
     t0 = time.perf_counter()
