@@ -111,13 +111,18 @@ def _signal_status() -> int:
 def _compile_notice(sc, quiet: bool) -> bool:
     """Whether numba's cache of the kernels this run uses is cold (no index file newer than the
     source: the first run, or the code changed); unless ``quiet``, say so before the first
-    kernel is compiled, with the recorded time of the parallel compile (``precompile``)."""
+    kernel is compiled, with the recorded time of the parallel compile (``precompile``). The
+    sources looked at: those of the run's recorded kernels, else the wagon's and the CFD's."""
     import os
 
+    from .precompile import estimate, kernel_sources, profile_of
+
     root = Path(__file__).resolve().parent
-    sources = [root / "wagon" / "kernels.py"] if sc.run.mode == "coupled" else []
-    if sc.slosh.model == "cfd":
-        sources += sorted((root / "slosh" / "cfd").glob("*.py"))
+    sources = kernel_sources(profile_of(sc))
+    if not sources:
+        sources = [root / "wagon" / "kernels.py"] if sc.run.mode == "coupled" else []
+        if sc.slosh.model == "cfd":
+            sources += sorted((root / "slosh" / "cfd").glob("*.py"))
     from numba.core import config
 
     cache_dir = os.environ.get("NUMBA_CACHE_DIR") or config.CACHE_DIR  # railslosh/__init__.py sets the latter
@@ -128,8 +133,6 @@ def _compile_notice(sc, quiet: bool) -> bool:
             "__pycache__").glob(f"{src.stem}.*.nbi")
         if not any(p.stat().st_mtime >= src.stat().st_mtime for p in where):
             if not quiet:
-                from .precompile import estimate, profile_of
-
                 est = estimate(profile_of(sc))
                 about = ("one to two minutes with the CFD, about 20 s without" if est is None else
                          f"about {est[0]:.0f} s, {est[1]} process{'es' if est[1] > 1 else ''}")

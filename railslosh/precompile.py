@@ -140,6 +140,14 @@ def load_profiles(path: Path = SIGNATURES) -> dict:
     return data.get("profiles", {})
 
 
+def kernel_sources(profile: str, path: Path = SIGNATURES) -> list[Path]:
+    """The source files of a profile's kernels ([] where the profile is not recorded)."""
+    import importlib.util
+
+    modules = {e[0].rpartition(".")[0] for e in load_profiles(path).get(profile) or ()}
+    return sorted({Path(importlib.util.find_spec(m).origin) for m in modules})
+
+
 def cores() -> int:
     """The cores this process may run on."""
     try:

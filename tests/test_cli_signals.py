@@ -59,12 +59,20 @@ def test_compile_notice(tmp_path, monkeypatch, capsys):
     assert "compiling kernels (first run only" in capsys.readouterr().err
     _compile_notice(sc, quiet=True)
     assert capsys.readouterr().err == ""
-    sources = [ROOT / "railslosh" / "wagon" / "kernels.py", *sorted((ROOT / "railslosh/slosh/cfd").glob("*.py"))]
-    for src in sources:
-        idx = tmp_path / "x" / f"{src.stem}.f-1.py311.nbi"
-        idx.parent.mkdir(exist_ok=True)
-        idx.write_text("")
-        os.utime(idx, (src.stat().st_mtime + 1, src.stat().st_mtime + 1))
+    from railslosh.precompile import kernel_sources, profile_of
+
+    def index_newer_than(srcs):
+        for src in srcs:
+            idx = tmp_path / "x" / f"{src.stem}.f-1.py311.nbi"
+            idx.parent.mkdir(exist_ok=True)
+            idx.write_text("")
+            os.utime(idx, (src.stat().st_mtime + 1, src.stat().st_mtime + 1))
+
+    sources = kernel_sources(profile_of(sc))  # the recorded kernels' files (railslosh/precompile.py)
+    assert sources
+    index_newer_than(sources[:-1])  # one source without a newer index: still cold
+    assert _compile_notice(sc, quiet=True)
+    index_newer_than(sources)
     _compile_notice(sc, quiet=False)
     assert capsys.readouterr().err == ""
 

@@ -131,3 +131,14 @@ def test_a_process_that_cannot_start_leaves_its_share_to_this_one(monkeypatch, c
     assert sorted(e[0] for e in done) == sorted(e[0] for e in entries)
     assert "no compiling process" in capsys.readouterr().err
 
+
+def test_the_cold_cache_check_looks_at_the_run_s_own_kernel_files():
+    """The main job's kernels live in the wagon's, the frame's and the CFD's files; the
+    two-phase gas's file is not among them (a void run does not wait for it)."""
+    names = {p.relative_to(ROOT / "railslosh").as_posix() for p in pc.kernel_sources(MAIN_JOB)}
+    assert {"wagon/kernels.py", "wagon/rosenbrock.py", "frame.py", "slosh/cfd/loads.py"} <= names
+    assert "slosh/cfd/two_phase.py" not in names
+    assert "slosh/cfd/two_phase.py" in {p.name and p.relative_to(ROOT / "railslosh").as_posix()
+                                        for p in pc.kernel_sources("wagon-coupled-cfd-air")}
+    assert pc.kernel_sources("wagon-coupled-no-such-model") == []
+
