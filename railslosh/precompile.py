@@ -31,22 +31,50 @@ SIGNATURES = Path(__file__).with_name("kernel_signatures.json")
 RECORDED = (
     ("examples/paper.toml", ()),  # the main job: the coupled wagon with the CFD liquid (void)
     ("examples/paper.toml", ("liquid.fill=0.95", "slosh.gas=air")),  # the CFD liquid with the air
+    ("examples/paper.toml", ("slosh.cells=70000",)),  # a grid on several threads (on a recording machine with them)
+    ("examples/paper.toml", ("slosh.cells=70000", "liquid.fill=0.95", "slosh.gas=air")),
     ("examples/paper.toml", ("slosh.model=mechanical",)),
     ("examples/paper.toml", ("slosh.model=rigid",)),
     ("examples/train.toml", ()),  # a locomotive and tank wagons with the mechanical liquid
 )
 #: the most compiling processes (each holds numba and LLVM, about 200 MB; the longest unit bounds the gain)
 MAX_PROCESSES = 4
+_recording = False  # set while recording the compile times: nothing is precompiled
 _SCALARS = ("float64", "int64", "boolean", "uint8", "int32")
 #: modules whose kernels call each other's: one compile unit
 _UNITS = {"wagon": ("railslosh.wagon", "railslosh.frame", "railslosh.slosh.base", "railslosh.train_wagon")}
 
 
-def profile_of(sc) -> str:
-    """The profile a scenario's run uses: model, mode, slosh model and (CFD) gas."""
+def profile_of(sc, threads: int | None = None) -> str:
+    """The profile a scenario's run uses: model, mode, slosh model and (CFD) gas, and "-parallel"
+    where the CFD grid runs on several of the run's ``threads`` (default numba's) and so calls
+    the kernels' parallel forms (``SolverSettings.parallel_cells``, :mod:`.slosh.cfd.kernel`)."""
     kind = "train" if sc.train.vehicles else "wagon"
     name = f"{kind}-{sc.run.mode}-{sc.slosh.model}"
-    return name + f"-{sc.slosh.gas}" if sc.slosh.model == "cfd" else name
+    if sc.slosh.model != "cfd":
+        return name
+    return f"{name}-{sc.slosh.gas}" + ("-parallel" if _parallel_grid(sc, threads) else "")
+
+
+def _parallel_grid(sc, threads: int | None) -> bool:
+    """Whether a scenario's CFD grid runs on more than one thread (the solver's rule)."""
+    import numba
+
+    from .memory import cfd_grid
+    from .slosh.cfd.settings import SolverSettings
+
+    if (threads or numba.config.NUMBA_NUM_THREADS) < 2:
+        return False
+    try:
+        return cfd_grid(sc).cells >= SolverSettings.parallel_cells
+    except Exception:  # noqa: BLE001  (bad input is the build's to report; the guess only costs time)
+        return False
+
+
+def module_of(kernel: str) -> str:
+    """The module of a kernel's dotted name (a CFD kernel's serial form ends in ``.serial``,
+    :mod:`.slosh.cfd.kernel`)."""
+    return kernel.removesuffix(".serial").rpartition(".")[0]
 
 
 def unit_of(kernel: str) -> str:
@@ -54,7 +82,7 @@ def unit_of(kernel: str) -> str:
     for unit, prefixes in _UNITS.items():
         if any(kernel == p or kernel.startswith(p + ".") for p in prefixes):
             return unit
-    return kernel.rsplit(".", 1)[0]
+    return module_of(kernel)
 
 
 def encode_type(t) -> str:
@@ -97,9 +125,13 @@ def named_types(kernel: str, args) -> list[str] | None:
 
 def _dispatcher(kernel: str):
     """The numba dispatcher of a kernel's dotted name (module + qualified name)."""
-    module, _, name = kernel.rpartition(".")
+    module = module_of(kernel)
     obj = importlib.import_module(module)
-    return getattr(obj, name)
+    for name in kernel[len(module) + 1:].split("."):
+        obj = getattr(obj, name)
+    from .slosh.cfd.kernel import ParallelKernel
+
+    return obj.parallel if isinstance(obj, ParallelKernel) else obj  # its own name: the parallel form
 
 
 def compile_unit(entries: list) -> list[str]:
@@ -144,7 +176,7 @@ def kernel_sources(profile: str, path: Path = SIGNATURES) -> list[Path]:
     """The source files of a profile's kernels ([] where the profile is not recorded)."""
     import importlib.util
 
-    modules = {e[0].rpartition(".")[0] for e in load_profiles(path).get(profile) or ()}
+    modules = {module_of(e[0]) for e in load_profiles(path).get(profile) or ()}
     return sorted({Path(importlib.util.find_spec(m).origin) for m in modules})
 
 
@@ -177,7 +209,7 @@ def precompile(profile: str, workers: int | None = None, path: Path = SIGNATURES
     do it all (the run then compiles as it goes)."""
     import multiprocessing
 
-    entries = load_profiles(path).get(profile) or []
+    entries = [] if _recording else load_profiles(path).get(profile) or []
     n = _processes(entries, workers)
     if n < 2:
         return None
@@ -250,6 +282,8 @@ def _record_costs(example: str, settings: tuple) -> list:
                 if sig is not None:
                     done.append([name, sig, round(time.perf_counter() - t0, 2)])
 
+    global _recording
+    _recording = True  # the run compiles every kernel itself, to be timed
     event.register("numba:compile", _Listener())
     _run_briefly(example, settings)
     return done

@@ -107,12 +107,13 @@ def test_state_vector_layout_stays_below_the_models() -> None:
 
 
 def test_functions_are_short() -> None:
-    """No function over 80 lines outside Numba kernels (decorated with numba.njit / jit)."""
+    """No function over 80 lines outside Numba kernels (decorated with numba.njit / jit, or
+    slosh.cfd.kernel.parallel_kernel)."""
     long = []
     for path in FILES:
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
-                kernel = any("jit" in ast.unparse(d) for d in node.decorator_list)
+                kernel = any(k in ast.unparse(d) for d in node.decorator_list for k in ("jit", "parallel_kernel"))
                 n = node.end_lineno - node.lineno + 1
                 if n > 80 and not kernel:
                     long.append(f"{_name(path)}.{node.name}: {n} lines")

@@ -51,6 +51,7 @@ def test_units_stay_whole_and_go_longest_first_to_the_least_loaded_process():
                ["railslosh.slosh.cfd.krylov.dot", [], 2.0]]
     assert pc.unit_of("railslosh.frame.rotation") == "wagon"
     assert pc.unit_of("railslosh.slosh.cfd.loads.wall_loads") == "railslosh.slosh.cfd.loads"
+    assert pc.unit_of("railslosh.slosh.cfd.loads.wall_loads.serial") == "railslosh.slosh.cfd.loads"  # its serial form
     shares = pc.plan_units(entries, 2)
     # units: wagon 15, loads 13, vof 6, krylov 2 -> [wagon 15 + krylov 2] and [loads 13 + vof 6]
     assert [sorted(e[0].rsplit(".", 1)[1] for e in s) for s in shares] == [
@@ -81,7 +82,7 @@ def test_another_process_writes_the_cache_this_one_loads(tmp_path):
     """Two kernels of two units in two processes (this one and one started for it) on an empty
     cache: the one compiled elsewhere is then a cache hit here; a kernel that does not exist is
     one line on stderr, not a failure."""
-    profile = {"profiles": {"t": [["railslosh.slosh.cfd.krylov.dot",
+    profile = {"profiles": {"t": [["railslosh.slosh.cfd.krylov.dot.serial",
                                    ["array float64 3", "array float64 3", "array float64 1"], 1.0],
                                   ["railslosh.wagon.kernels.resistance", ["float64", "array float64 1"], 2.0],
                                   ["railslosh.wagon.kernels.no_such_kernel", ["float64"], 0.5]]}}
@@ -92,16 +93,17 @@ from railslosh import precompile as p
 from railslosh.slosh.cfd import krylov
 from railslosh.wagon import kernels
 print(p.precompile("t", 2, Path({str(tmp_path / "sig.json")!r})))
-here = [len(kernels.resistance.signatures), len(krylov.dot.signatures)]
-krylov.dot.compile(tuple(p.decode_type(s) for s in ["array float64 3", "array float64 3", "array float64 1"]))
-print(here, sum(krylov.dot.stats.cache_hits.values()), sum(krylov.dot.stats.cache_misses.values()))
+dot = krylov.dot.serial  # the serial form (slosh/cfd/kernel.py)
+here = [len(kernels.resistance.signatures), len(dot.signatures), len(krylov.dot.parallel.signatures)]
+dot.compile(tuple(p.decode_type(s) for s in ["array float64 3", "array float64 3", "array float64 1"]))
+print(here, sum(dot.stats.cache_hits.values()), sum(dot.stats.cache_misses.values()))
 """
     res = _fresh(code, {"NUMBA_CACHE_DIR": str(tmp_path / "cache")}, timeout=300)
     assert res.returncode == 0, res.stderr[-2000:]
     done, state = res.stdout.strip().splitlines()[-2:]
     assert done == "(3, 2)"
     # the wagon unit (2.5 s) here, krylov's elsewhere: loaded from the cache the other process wrote
-    assert state == "[1, 0] 1 0"
+    assert state == "[1, 0, 0] 1 0"
     assert "kernel not precompiled (the run compiles it): railslosh.wagon.kernels.no_such_kernel" in res.stderr
 
 
@@ -142,3 +144,25 @@ def test_the_cold_cache_check_looks_at_the_run_s_own_kernel_files():
                                         for p in pc.kernel_sources("wagon-coupled-cfd-air")}
     assert pc.kernel_sources("wagon-coupled-no-such-model") == []
 
+
+
+def test_a_grid_on_several_threads_has_the_parallel_forms_profile():
+    """The solver runs a grid of parallel_cells (30,000) solved cells or more on every thread it
+    has and so calls the kernels' parallel forms; the main job's (about 5,000, the mirror half)
+    runs on one: the serial forms."""
+    from railslosh.scenario import load_scenario
+
+    main = load_scenario(ROOT / "examples" / "paper.toml")
+    big = load_scenario(ROOT / "examples" / "paper.toml", ["slosh.cells=70000", "slosh.gas=air"])
+    assert pc.profile_of(main, 2) == MAIN_JOB
+    assert pc.profile_of(big, 2) == "wagon-coupled-cfd-air-parallel"
+    assert pc.profile_of(big, 1) == "wagon-coupled-cfd-air"
+    assert pc.profile_of(load_scenario(ROOT / "examples" / "paper.toml", ["slosh.model=rigid"]), 2) == \
+        "wagon-coupled-rigid"
+    shipped = pc.load_profiles()
+    # the three parallel kernels the main job calls most: one form per profile, the one it uses
+    forms = {p: {k.endswith(".serial") for k, _, _ in shipped[p]
+                 if k.removesuffix(".serial").endswith((".krylov.dot", ".momentum.predict", ".loads.wall_loads"))}
+             for p in shipped if "cfd" in p}
+    assert forms == {"wagon-coupled-cfd-void": {True}, "wagon-coupled-cfd-air": {True},
+                     "wagon-coupled-cfd-void-parallel": {False}, "wagon-coupled-cfd-air-parallel": {False}}

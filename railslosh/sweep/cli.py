@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 from pathlib import Path
@@ -52,7 +53,8 @@ def cmd_sweep(args: Any) -> int:
     from ..precompile import precompile, profile_of
 
     said = args.quiet  # a cold numba cache: said once; each kind of case's recorded kernels compiled on
-    for profile, sc in {profile_of(c.scenario): c.scenario for c in study.cases}.items():  # every core first
+    threads = max(1, (os.cpu_count() or 1) // min(args.workers or os.cpu_count() or 1, len(study.cases) or 1))
+    for profile, sc in {profile_of(c.scenario, threads): c.scenario for c in study.cases}.items():  # every core
         if _compile_notice(sc, said):
             said = True
             if args.scheduler is None:  # a cluster's workers have caches of their own

@@ -25,12 +25,13 @@ m g_eff and its moment rho m1 x g_eff exactly, on any grid.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
+from .kernel import parallel_kernel
 from .vof import EPS_F
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel(cache=True)
 def momentum_moments(
     u: np.ndarray,
     v: np.ndarray,
@@ -86,7 +87,7 @@ def momentum_moments(
         out[q] = part[:, q].sum()
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel(cache=True)
 def liquid_moments(
     f: np.ndarray,
     vol: np.ndarray,

@@ -12,10 +12,12 @@ level-set literature, e.g. Gibou et al., J. Comput. Phys. 176, 2002). Faces furt
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
+
+from .kernel import parallel_kernel
 
 
-@njit(parallel=True, cache=True)
+@parallel_kernel(cache=True)
 def extrapolate(
     d: int,
     q: np.ndarray,

@@ -7,8 +7,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from .kernel import parallel_kernel
 
-@njit(parallel=True, cache=True)
+
+@parallel_kernel(cache=True)
 def dot(a: np.ndarray, b: np.ndarray, part: np.ndarray) -> float:
     """sum a * b (part: (n0,) scratch)."""
     n0, n1, n2 = a.shape
@@ -22,7 +24,7 @@ def dot(a: np.ndarray, b: np.ndarray, part: np.ndarray) -> float:
     return part[:n0].sum()
 
 
-@njit(parallel=True, cache=True)
+@parallel_kernel(cache=True)
 def cg_update(x: np.ndarray, r: np.ndarray, p: np.ndarray, q: np.ndarray, alpha: float, part: np.ndarray) -> float:
     """x += alpha p; r -= alpha q; return max |r|."""
     n0, n1, n2 = x.shape
@@ -44,7 +46,7 @@ def cg_update(x: np.ndarray, r: np.ndarray, p: np.ndarray, q: np.ndarray, alpha:
     return m
 
 
-@njit(parallel=True, cache=True)
+@parallel_kernel(cache=True)
 def cg_direction(p: np.ndarray, z: np.ndarray, beta: float) -> None:
     """p = z + beta p."""
     n0, n1, n2 = p.shape
@@ -55,7 +57,7 @@ def cg_direction(p: np.ndarray, z: np.ndarray, beta: float) -> None:
                 p[i, j, k] = z[i, j, k] + beta * p[i, j, k]
 
 
-@njit(parallel=True, cache=True)
+@parallel_kernel(cache=True)
 def max_abs(a: np.ndarray, part: np.ndarray) -> float:
     """max |a| (NaN propagates)."""
     n0, n1, n2 = a.shape
@@ -86,7 +88,7 @@ def mask_inactive(x: np.ndarray, diag: np.ndarray) -> None:
                     x[i, j, k] = 0.0
 
 
-@njit(parallel=True, cache=True)
+@parallel_kernel(cache=True)
 def extrapolate_guess(x: np.ndarray, x_prev: np.ndarray, c: float) -> None:
     """x, x_prev <- x + c (x - x_prev), x (the warm start's linear extrapolation, one pass)."""
     n0, n1, n2 = x.shape

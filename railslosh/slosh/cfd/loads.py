@@ -26,6 +26,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from .kernel import parallel_kernel
 from .wall_patch import (
     FULL,
     NSUB,
@@ -119,7 +120,7 @@ def patch_geometry(
     return geo
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel(cache=True)
 def wall_loads(
     start: np.ndarray,
     jk: np.ndarray,

@@ -15,10 +15,11 @@ from numba import njit, prange
 
 from .advection import advection_term
 from .body_force import body_term
+from .kernel import parallel_kernel
 from .viscosity import laplacian_term
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel(cache=True)
 def fluid_faces(d: int, cc: np.ndarray, afrac: np.ndarray, mask: np.ndarray) -> None:
     """mask = 1 on open interior d-faces with a liquid cell (cc = 1) on either side."""
     n0, n1, n2 = mask.shape
@@ -39,7 +40,7 @@ def fluid_faces(d: int, cc: np.ndarray, afrac: np.ndarray, mask: np.ndarray) -> 
                 mask[a, b, c] = m
 
 
-@njit(parallel=True, cache=True)
+@parallel_kernel(cache=True)
 def predict(
     d: int,
     u: np.ndarray,
@@ -79,7 +80,7 @@ def predict(
                 out[a, b, c] = q[a, b, c] + dt * rhs
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel(cache=True)
 def max_speed(q: np.ndarray, mask: np.ndarray, part: np.ndarray) -> float:
     """max |q| over the fluid faces (NaN propagates). ``part`` (n0,) is scratch."""
     n0, n1, n2 = q.shape
@@ -107,7 +108,7 @@ def _nan_max(m: float, x: float) -> float:
     return x if (not (x <= m) and m == m) else m
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel(cache=True)
 def velocity_limits(
     u: np.ndarray,
     v: np.ndarray,

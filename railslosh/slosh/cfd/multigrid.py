@@ -18,6 +18,7 @@ import numpy as np
 from numba import njit, prange
 
 from ...errors import NumericalError
+from .kernel import parallel_kernel
 from .krylov import cg_direction, cg_update, dot, extrapolate_guess, mask_inactive, max_abs
 
 DD_SCALE = 1.0  # coarse Dirichlet diagonal = DD_SCALE * sum over the children (measured best)
@@ -58,7 +59,7 @@ def neighbour_sum(x, cx, cy, cz, i, j, k, nx, ny, nz):
     return s
 
 
-@njit(parallel=True, cache=True)
+@parallel_kernel(cache=True)
 def apply_a(x: np.ndarray, cx: np.ndarray, cy: np.ndarray, cz: np.ndarray, diag: np.ndarray, out: np.ndarray) -> None:
     """out = A x = diag x - sum_faces c x_nb."""
     nx, ny, nz = x.shape
@@ -76,7 +77,7 @@ def apply_a(x: np.ndarray, cx: np.ndarray, cy: np.ndarray, cz: np.ndarray, diag:
                 out[iu, ju, ku] = s
 
 
-@njit(parallel=True, cache=True)
+@parallel_kernel(cache=True)
 def residual(
     x: np.ndarray,
     b: np.ndarray,
@@ -102,7 +103,7 @@ def residual(
                 r[iu, ju, ku] = b[iu, ju, ku] - s
 
 
-@njit(parallel=True, cache=True)
+@parallel_kernel(cache=True)
 def smooth(
     x: np.ndarray,
     b: np.ndarray,
@@ -128,7 +129,7 @@ def smooth(
                 x[iu, ju, ku] = s / dg
 
 
-@njit(parallel=True, cache=True)
+@parallel_kernel(cache=True)
 def smooth_first(x: np.ndarray, b: np.ndarray, diag: np.ndarray) -> None:
     """The first red half-sweep from x = 0: x = b / diag where (i + j + k) % 2 == 0, x = 0
     elsewhere (no neighbour is non-zero yet)."""
@@ -169,7 +170,7 @@ def smooth_symmetric(
                         x[i, j, k] = s / dg
 
 
-@njit(parallel=True, cache=True)
+@parallel_kernel(cache=True)
 def coarsen(
     cxf: np.ndarray,
     cyf: np.ndarray,
@@ -217,7 +218,7 @@ def coarsen(
                 )
 
 
-@njit(parallel=True, cache=True)
+@parallel_kernel(cache=True)
 def restrict(rf: np.ndarray, bc: np.ndarray, r0: int, r1: int, r2: int) -> None:
     """bc = sum of the fine residuals over the children of each coarse cell."""
     n0, n1, n2 = rf.shape
@@ -234,7 +235,7 @@ def restrict(rf: np.ndarray, bc: np.ndarray, r0: int, r1: int, r2: int) -> None:
                 bc[I, J, K] = s
 
 
-@njit(parallel=True, cache=True)
+@parallel_kernel(cache=True)
 def prolong_add(xf: np.ndarray, xc: np.ndarray, diagf: np.ndarray, r0: int, r1: int, r2: int, omega: float) -> None:
     """xf += omega xc of the parent cell (piecewise-constant prolongation, the transpose of
     :func:`restrict`, with the over-correction omega that compensates its weakness; Braess

@@ -26,6 +26,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from .kernel import parallel_kernel
 from .multigrid import Poisson
 from .vof import EPS_F
 
@@ -155,7 +156,7 @@ def face_phases(
     return 0, 1.0
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel(cache=True)
 def assemble_faces(
     d: int,
     cc: np.ndarray,
@@ -181,7 +182,7 @@ def assemble_faces(
                 theta[a, b, c] = th
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel(cache=True)
 def assemble_cells(
     cc: np.ndarray,
     ax: np.ndarray,
@@ -214,7 +215,7 @@ def assemble_cells(
                 )
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel(cache=True)
 def divergence_rhs(
     cc: np.ndarray,
     u: np.ndarray,
@@ -270,7 +271,7 @@ def dirichlet_rhs(
                 b[i, j, l] += _surface_sum(cc, ax, ay, az, tx, ty, tz, k, pg, False, i, j, l)
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel(cache=True)
 def correct(
     d: int,
     q: np.ndarray,

@@ -12,6 +12,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from .kernel import parallel_kernel
+
 
 @njit(cache=True)
 def redistribute(
@@ -109,7 +111,7 @@ def _nb(i: int, j: int, k: int, q: int, ax: np.ndarray, ay: np.ndarray, az: np.n
     return i, j, k + 1, az[i, j, k + 1]
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel(cache=True)
 def clip_fraction(f: np.ndarray, vol: np.ndarray, out: np.ndarray) -> float:
     """Clip f to [0, 1]; return the clipped liquid volume (in cell volumes, signed: > 0
     when liquid was removed). ``out`` (nx,) is scratch."""
@@ -130,7 +132,7 @@ def clip_fraction(f: np.ndarray, vol: np.ndarray, out: np.ndarray) -> float:
     return out[:nx].sum()
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel(cache=True)
 def restore_volume(f: np.ndarray, vol: np.ndarray, amount: float, out: np.ndarray) -> float:
     """Add ``amount`` cell volumes of liquid (negative: remove) to the interface cells
     (0 < f < 1) in proportion to w = f (1 - f) vol: a displacement of the free surface

@@ -42,6 +42,7 @@ from .air import AirPhase
 from .bubbles import Bubbles
 from .extrapolation import extrapolate
 from .grid import Grid
+from .kernel import threads
 from .loads import patch_geometry, wall_cells
 from .momentum import fluid_faces, max_speed, predict, velocity_limits
 from .projection import GhostFluidPoisson, correct, dirichlet_rhs, divergence_rhs
@@ -144,7 +145,8 @@ class CFDSolver(SolverReadout):
             raise ValueError(f"gas must be 'void', 'adiabatic' or 'air', not {self.set.gas!r}")
         self.air: AirPhase | None = None
         if self.set.gas == "air":
-            self.air = AirPhase(self)
+            with self._threaded():  # the grid's kernel form from the start (kernel.py)
+                self.air = AirPhase(self)
             self.poisson: GhostFluidPoisson | TwoPhasePoisson = self.air.poisson
         else:
             self.poisson = GhostFluidPoisson(n, self.h, theta_min=self.set.theta_min)
@@ -419,12 +421,9 @@ class CFDSolver(SolverReadout):
 
     @contextmanager
     def _threaded(self) -> Iterator[None]:
-        before = numba.get_num_threads()
-        numba.set_num_threads(self.threads())
-        try:
+        """The grid's thread count (and kernel form, :mod:`.kernel`) for the enclosed calls."""
+        with threads(self.threads()):
             yield
-        finally:
-            numba.set_num_threads(before)
 
     def _advance(self, motion: TankMotion) -> None:
         t_end = motion.t0 + motion.dt

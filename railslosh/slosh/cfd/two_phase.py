@@ -41,13 +41,14 @@ import numpy as np
 from numba import njit, prange
 
 from .grid import drop_slivers
+from .kernel import parallel_kernel
 from .multigrid import Poisson
 from .projection import _lower, assemble_cells, face_phases
 from .repair import _open_nb
 from .vof import EPS_F
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel(cache=True)
 def assemble_two_phase_faces(
     d: int,
     cc: np.ndarray,
@@ -79,7 +80,7 @@ def assemble_two_phase_faces(
                 coef[a, b, c] = afrac[a, b, c] * kd * bf
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel(cache=True)
 def correct_two_phase(
     d: int,
     q: np.ndarray,
@@ -101,7 +102,7 @@ def correct_two_phase(
                 q[a, b, c] = qs[a, b, c] - dt_rho_h * beta[a, b, c] * (p[a, b, c] - p[i0, j0, k0])
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel(cache=True)
 def masked_sum(x: np.ndarray, cc: np.ndarray, part: np.ndarray) -> float:
     """sum of x over the cells with cc = 1 (part: scratch of length >= nx)."""
     nx, ny, nz = x.shape
@@ -133,7 +134,7 @@ def _upper_gas(cc: np.ndarray, p: np.ndarray, afrac: np.ndarray, i: int, j: int,
     return best, v
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel(cache=True)
 def wall_floor(
     start: np.ndarray,
     jk: np.ndarray,
@@ -186,7 +187,7 @@ def wall_floor(
             floor[m] = v if v != 0.0 else 1e-300
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel(cache=True)
 def compressibility(
     cc: np.ndarray,
     was: np.ndarray,
@@ -277,7 +278,7 @@ def drop_small_regions(lab: np.ndarray, n: int, f: np.ndarray, vol: np.ndarray, 
     return total
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel(cache=True)
 def add_product(b: np.ndarray, c: np.ndarray, p: np.ndarray) -> None:
     """b += c p (no temporary)."""
     nx, ny, nz = b.shape

@@ -25,6 +25,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from .kernel import parallel_kernel
+
 EPS_F = 1e-12  # fractions closer than this to 0 or 1 count as empty / full
 EPS_N = 1e-7  # normal components below this (after L1 normalisation) count as zero
 
@@ -181,7 +183,7 @@ def _fv(f: np.ndarray, vol: np.ndarray, fc: float, i: int, j: int, k: int, i0: i
     return f[i0, j0, k0]
 
 
-@njit(parallel=True, cache=True)
+@parallel_kernel(cache=True)
 def reconstruct(f: np.ndarray, vol: np.ndarray, nrm: np.ndarray, alpha: np.ndarray) -> None:
     """PLIC in every interface cell: Youngs normal (index space, L1-normalised, pointing
     out of the liquid) into nrm (3, nx, ny, nz) and the plane constant into alpha. A solid
@@ -241,7 +243,7 @@ def reconstruct(f: np.ndarray, vol: np.ndarray, nrm: np.ndarray, alpha: np.ndarr
                 alpha[i, j, k] = plane_alpha(n1, n2, n3, fc)
 
 
-@njit(parallel=True, cache=True)
+@parallel_kernel(cache=True)
 def sweep_fluxes(
     d: int,
     f: np.ndarray,
@@ -306,7 +308,7 @@ def sweep_fluxes(
                 flux[a, b, c] = v if cfl > 0.0 else -v
 
 
-@njit(parallel=True, cache=True)
+@parallel_kernel(cache=True)
 def sweep_update(
     d: int,
     f: np.ndarray,
@@ -343,7 +345,7 @@ def sweep_update(
                 f[i, j, k] += df / vol[i, j, k]
 
 
-@njit(cache=True, parallel=True)
+@parallel_kernel(cache=True)
 def liquid_mask(f: np.ndarray, vol: np.ndarray, cc: np.ndarray, cnt: np.ndarray, hysteresis: float) -> int:
     """Update cc, the cells that are liquid in the pressure solve: a gas cell becomes liquid
     at f >= 1/2, a liquid cell turns gas below 1/2 - hysteresis (a surface lying on the cell

@@ -1,0 +1,76 @@
+"""CFD kernels compiled two ways from one source: serial, and parallel over numba's threads.
+
+Numba's parallel transform (the parfor passes, one gufunc per ``prange`` loop) about doubles a
+kernel's compile time, and it pays only on grids that run on several threads
+(``SolverSettings.parallel_cells``; the main job's grid runs on one). A :func:`parallel_kernel`
+holds both dispatchers of one function, each compiled and cached only when first called, and
+calls the one the thread count asks for: the solver's thread context (:func:`threads`) says
+which, so a run on one thread never compiles the parallel form. Outside such a context the
+kernel asks numba (parallel when it has more than one thread).
+
+Both forms give the same numbers: the serial one is the same code with ``prange`` run as
+``range``, and with one thread the parallel one runs the whole range in order (no fast-math, so
+no reassociation). A ``prange`` reduction must start from its identity (``s = 0.0``, not
+``s = a``): the parallel form adds the initial value to the loop's partial sum at the end
+(``tests/test_cfd_kernel.py`` checks every form agrees).
+"""
+
+from __future__ import annotations
+
+import threading
+import types
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+
+import numba
+from numba import njit
+
+_mode = threading.local()  # .parallel: True/False inside a thread context, absent outside
+
+
+class ParallelKernel:
+    """A kernel's serial and parallel dispatchers (``.serial``, ``.parallel``); calling it calls
+    the one the current thread context asks for."""
+
+    def __init__(self, func: Callable, **options) -> None:
+        self.parallel = njit(parallel=True, **options)(func)
+        twin = types.FunctionType(func.__code__, func.__globals__, func.__name__, func.__defaults__,
+                                  func.__closure__)
+        twin.__kwdefaults__, twin.__doc__ = func.__kwdefaults__, func.__doc__
+        twin.__qualname__ = f"{func.__qualname__}.serial"  # its own entry in numba's cache
+        twin.__module__ = func.__module__
+        self.serial = njit(**options)(twin)
+        self.__name__, self.__qualname__, self.__module__ = func.__name__, func.__qualname__, func.__module__
+        self.__doc__, self.__wrapped__ = func.__doc__, func
+
+    def __call__(self, *args, **kwargs):
+        parallel = getattr(_mode, "parallel", None)
+        if parallel is None:
+            parallel = numba.get_num_threads() > 1
+        return (self.parallel if parallel else self.serial)(*args, **kwargs)
+
+    def __repr__(self) -> str:
+        return f"<parallel kernel {self.__module__}.{self.__qualname__}>"
+
+
+def parallel_kernel(**options) -> Callable[[Callable], ParallelKernel]:
+    """``@njit(parallel=True, **options)`` compiled as a serial and a parallel twin
+    (:class:`ParallelKernel`)."""
+    return lambda func: ParallelKernel(func, **options)
+
+
+@contextmanager
+def threads(n: int) -> Iterator[None]:
+    """Run the enclosed kernels on ``n`` numba threads (the serial forms when ``n`` is 1); the
+    thread count and the form before are restored on exit."""
+    before, mode = numba.get_num_threads(), getattr(_mode, "parallel", None)
+    numba.set_num_threads(n)
+    _mode.parallel = n > 1
+    try:
+        yield
+    finally:
+        numba.set_num_threads(before)
+        if mode is None:
+            del _mode.parallel
+        else:
+            _mode.parallel = mode
