@@ -32,7 +32,7 @@ def _kernels() -> list[K.ParallelKernel]:
 
 def test_every_prange_kernel_has_both_forms() -> None:
     ks = _kernels()
-    assert len(ks) >= 30
+    assert len(ks) >= 25
     for k in ks:
         assert not k.serial.targetoptions.get("parallel") and k.parallel.targetoptions["parallel"]
         assert k.serial.py_func.__code__ is k.parallel.py_func.__code__
@@ -50,7 +50,7 @@ def test_the_thread_context_picks_the_form() -> None:
             called.append(self.name)
 
     k = K.ParallelKernel(lambda x: x)
-    k.serial, k.parallel = _Rec("serial"), _Rec("parallel")
+    k.forms = (_Rec("serial"), _Rec("parallel"))
     before = numba.get_num_threads()
     with K.threads(1):
         k(0)
@@ -59,10 +59,9 @@ def test_the_thread_context_picks_the_form() -> None:
             k(0)
         k(0)
     assert numba.get_num_threads() == before
-    k(0)  # outside a context: numba's own thread count decides
-    outside = "parallel" if before > 1 else "serial"
+    k(0)  # outside a context: the parallel form on numba's threads
     two = "parallel" if numba.config.NUMBA_NUM_THREADS > 1 else "serial"
-    assert called == ["serial", two, "serial", outside]
+    assert called == ["serial", two, "serial", "parallel"]
 
 
 def _steps(parallel: bool, monkeypatch: pytest.MonkeyPatch) -> list[np.ndarray]:
@@ -72,15 +71,14 @@ def _steps(parallel: bool, monkeypatch: pytest.MonkeyPatch) -> list[np.ndarray]:
 
     @contextmanager
     def pinned(n: int) -> Iterator[None]:  # the solver's context, on one thread in this form
-        before, mode = numba.get_num_threads(), getattr(K._mode, "parallel", None)
+        before, form = numba.get_num_threads(), K._form[0]
         numba.set_num_threads(1)
-        K._mode.parallel = parallel
+        K._form[0] = int(parallel)
         try:
             yield
         finally:
             numba.set_num_threads(before)
-            if mode is None:
-                del K._mode.parallel
+            K._form[0] = form
 
     monkeypatch.setattr(solver, "threads", pinned)
     grid = tank_grid(CylinderTank(0.6, 1.5), cells=900)

@@ -160,9 +160,9 @@ def test_a_grid_on_several_threads_has_the_parallel_forms_profile():
     assert pc.profile_of(load_scenario(ROOT / "examples" / "paper.toml", ["slosh.model=rigid"]), 2) == \
         "wagon-coupled-rigid"
     shipped = pc.load_profiles()
-    # the three parallel kernels the main job calls most: one form per profile, the one it uses
+    # three kernels of two forms: one form per profile, the one it uses
     forms = {p: {k.endswith(".serial") for k, _, _ in shipped[p]
-                 if k.removesuffix(".serial").endswith((".krylov.dot", ".momentum.predict", ".loads.wall_loads"))}
+                 if k.removesuffix(".serial").endswith((".krylov.dot", ".vof.sweep_fluxes", ".loads.wall_loads"))}
              for p in shipped if "cfd" in p}
     assert forms == {"wagon-coupled-cfd-void": {True}, "wagon-coupled-cfd-air": {True},
                      "wagon-coupled-cfd-void-parallel": {False}, "wagon-coupled-cfd-air-parallel": {False}}

@@ -4,20 +4,24 @@ Numba's parallel transform (the parfor passes, one gufunc per ``prange`` loop) a
 kernel's compile time, and it pays only on grids that run on several threads
 (``SolverSettings.parallel_cells``; the main job's grid runs on one). A :func:`parallel_kernel`
 holds both dispatchers of one function, each compiled and cached only when first called, and
-calls the one the thread count asks for: the solver's thread context (:func:`threads`) says
-which, so a run on one thread never compiles the parallel form. Outside such a context the
-kernel asks numba (parallel when it has more than one thread).
+calls the one the solver's thread context (:func:`threads`) asks for, so a run on one thread
+never compiles the parallel form. Outside such a context kernels run in the parallel form on
+numba's threads, as before.
 
 Both forms give the same numbers: the serial one is the same code with ``prange`` run as
-``range``, and with one thread the parallel one runs the whole range in order (no fast-math, so
-no reassociation). A ``prange`` reduction must start from its identity (``s = 0.0``, not
-``s = a``): the parallel form adds the initial value to the loop's partial sum at the end
-(``tests/test_cfd_kernel.py`` checks every form agrees).
+``range`` and numpy's error model (the parfor gufunc's), and with one thread the parallel one
+runs the whole range in order (no fast-math, so no reassociation). A ``prange`` reduction must
+start from its identity (``s = 0.0``, not ``s = a``): the parallel form adds the initial value
+to the loop's partial sum at the end (``tests/test_cfd_kernel.py`` checks the forms agree).
+
+Not every kernel gains: those built on large ``inline="always"`` helpers (the multigrid's
+``residual``, ``smooth`` and ``apply_a``, the projection's ``assemble_faces`` and
+``assemble_cells``, ``vof.reconstruct``, ``momentum.predict``) ran 5-12x slower in the serial
+form (docs/cfd-journal.md#kernel-forms) and keep the one, parallel, form: ``@njit(parallel=True)``.
 """
 
 from __future__ import annotations
 
-import threading
 import types
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -25,7 +29,9 @@ from contextlib import contextmanager
 import numba
 from numba import njit
 
-_mode = threading.local()  # .parallel: True/False inside a thread context, absent outside
+#: the form kernels call: 0 serial, 1 parallel (outside a thread context: parallel, numba's threads).
+#: One for the process, not per thread: both forms give the same numbers, a wrong one costs time.
+_form = [1]
 
 
 class ParallelKernel:
@@ -39,15 +45,13 @@ class ParallelKernel:
         twin.__kwdefaults__, twin.__doc__ = func.__kwdefaults__, func.__doc__
         twin.__qualname__ = f"{func.__qualname__}.serial"  # its own entry in numba's cache
         twin.__module__ = func.__module__
-        self.serial = njit(**options)(twin)
+        self.serial = njit(**{"error_model": "numpy", **options})(twin)  # the parallel form's, too
+        self.forms = (self.serial, self.parallel)
         self.__name__, self.__qualname__, self.__module__ = func.__name__, func.__qualname__, func.__module__
         self.__doc__, self.__wrapped__ = func.__doc__, func
 
-    def __call__(self, *args, **kwargs):
-        parallel = getattr(_mode, "parallel", None)
-        if parallel is None:
-            parallel = numba.get_num_threads() > 1
-        return (self.parallel if parallel else self.serial)(*args, **kwargs)
+    def __call__(self, *args):
+        return self.forms[_form[0]](*args)
 
     def __repr__(self) -> str:
         return f"<parallel kernel {self.__module__}.{self.__qualname__}>"
@@ -63,14 +67,11 @@ def parallel_kernel(**options) -> Callable[[Callable], ParallelKernel]:
 def threads(n: int) -> Iterator[None]:
     """Run the enclosed kernels on ``n`` numba threads (the serial forms when ``n`` is 1); the
     thread count and the form before are restored on exit."""
-    before, mode = numba.get_num_threads(), getattr(_mode, "parallel", None)
+    before, form = numba.get_num_threads(), _form[0]
     numba.set_num_threads(n)
-    _mode.parallel = n > 1
+    _form[0] = int(n > 1)
     try:
         yield
     finally:
         numba.set_num_threads(before)
-        if mode is None:
-            del _mode.parallel
-        else:
-            _mode.parallel = mode
+        _form[0] = form
