@@ -37,13 +37,21 @@ def test_grid_size_matches_the_built_grid(slosh, tank):
     assert g.box_cells == built.resolution_cells
 
 
-def test_estimate_matches_traced_allocations():
+def test_estimate_matches_traced_allocations(monkeypatch):
     """Peak of the Python-visible allocations (numpy arrays) while building a CFD model and
-    advancing it one exchange step, against the estimate (after a warm-up build, so that
+    advancing it one exchange step, against the estimate (after warm-up builds, so that
     numba's compiled code is not counted)."""
-    for gas in ("void", "air"):  # compile every kernel the traced runs use
-        _, model = build(_sc(cells=2000, gas=gas))
-        model.advance(0.01)
+    import numba
+
+    from railslosh.slosh.cfd import CFDSolver
+
+    for many in (False, True):  # compile every kernel the traced runs use, in both forms
+        with monkeypatch.context() as m:  # (slosh/cfd/kernel.py: the 43,659-cell grid's threads)
+            if many:
+                m.setattr(CFDSolver, "threads", lambda self: numba.get_num_threads())
+            for gas in ("void", "air"):
+                _, model = build(_sc(cells=2000, gas=gas))
+                model.advance(0.01)
     for sym, gas in (("mirror", "void"), ("none", "void"), ("mirror", "air")):
         sc = _sc(cells=40000, symmetry=sym, gas=gas)
         est = memory.cfd_grid(sc).bytes()
