@@ -32,9 +32,10 @@ def _kernels() -> list[K.ParallelKernel]:
 
 def test_every_prange_kernel_has_both_forms() -> None:
     ks = _kernels()
-    assert len(ks) >= 25
+    assert len(ks) >= 35
     for k in ks:
         assert not k.serial.targetoptions.get("parallel") and k.parallel.targetoptions["parallel"]
+        assert k.serial.targetoptions["error_model"] == "numpy"  # as in the parfor gufunc
         assert k.serial.py_func.__code__ is k.parallel.py_func.__code__
         assert k.serial.py_func.__qualname__ == k.__qualname__ + ".serial"  # its own cache entry
 

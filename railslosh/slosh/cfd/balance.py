@@ -31,7 +31,7 @@ from .kernel import parallel_kernel
 from .vof import EPS_F
 
 
-@parallel_kernel(cache=True)
+@parallel_kernel(cache=True, allocates=True)
 def momentum_moments(
     u: np.ndarray,
     v: np.ndarray,
@@ -87,7 +87,7 @@ def momentum_moments(
         out[q] = part[:, q].sum()
 
 
-@parallel_kernel(cache=True)
+@parallel_kernel(cache=True, allocates=True)
 def liquid_moments(
     f: np.ndarray,
     vol: np.ndarray,

@@ -14,10 +14,11 @@ runs the whole range in order (no fast-math, so no reassociation). A ``prange`` 
 start from its identity (``s = 0.0``, not ``s = a``): the parallel form adds the initial value
 to the loop's partial sum at the end (``tests/test_cfd_kernel.py`` checks the forms agree).
 
-Not every kernel gains: those built on large ``inline="always"`` helpers (the multigrid's
-``residual``, ``smooth`` and ``apply_a``, the projection's ``assemble_faces`` and
-``assemble_cells``, ``vof.reconstruct``, ``momentum.predict``) ran 5-12x slower in the serial
-form (docs/cfd-journal.md#kernel-forms) and keep the one, parallel, form: ``@njit(parallel=True)``.
+The serial twin runs without numba's reference counting (NRT) unless the kernel allocates
+(``allocates=True``): with it, an ``inline="always"`` helper's array arguments take and drop a
+reference in every cell, and the multigrid smoother, the projection's assemblies, the interface
+reconstruction and the momentum predictor ran 5-12x slower than in the parallel form
+(docs/cfd-journal.md#kernel-forms).
 """
 
 from __future__ import annotations
@@ -38,14 +39,16 @@ class ParallelKernel:
     """A kernel's serial and parallel dispatchers (``.serial``, ``.parallel``); calling it calls
     the one the current thread context asks for."""
 
-    def __init__(self, func: Callable, **options) -> None:
+    def __init__(self, func: Callable, allocates: bool = False, **options) -> None:
         self.parallel = njit(parallel=True, **options)(func)
         twin = types.FunctionType(func.__code__, func.__globals__, func.__name__, func.__defaults__,
                                   func.__closure__)
         twin.__kwdefaults__, twin.__doc__ = func.__kwdefaults__, func.__doc__
         twin.__qualname__ = f"{func.__qualname__}.serial"  # its own entry in numba's cache
         twin.__module__ = func.__module__
-        self.serial = njit(**{"error_model": "numpy", **options})(twin)  # the parallel form's, too
+        # numpy's error model, the parfor gufunc's; no reference counting (NRT) unless the kernel
+        # allocates: an inlined helper's array arguments take and drop a reference in every cell
+        self.serial = njit(**{"error_model": "numpy", "_nrt": allocates, **options})(twin)
         self.forms = (self.serial, self.parallel)
         self.__name__, self.__qualname__, self.__module__ = func.__name__, func.__qualname__, func.__module__
         self.__doc__, self.__wrapped__ = func.__doc__, func
@@ -57,10 +60,11 @@ class ParallelKernel:
         return f"<parallel kernel {self.__module__}.{self.__qualname__}>"
 
 
-def parallel_kernel(**options) -> Callable[[Callable], ParallelKernel]:
+def parallel_kernel(allocates: bool = False, **options) -> Callable[[Callable], ParallelKernel]:
     """``@njit(parallel=True, **options)`` compiled as a serial and a parallel twin
-    (:class:`ParallelKernel`)."""
-    return lambda func: ParallelKernel(func, **options)
+    (:class:`ParallelKernel`); ``allocates``: the kernel makes arrays (the serial twin then
+    keeps numba's reference counting)."""
+    return lambda func: ParallelKernel(func, allocates, **options)
 
 
 @contextmanager

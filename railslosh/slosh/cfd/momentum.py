@@ -40,7 +40,7 @@ def fluid_faces(d: int, cc: np.ndarray, afrac: np.ndarray, mask: np.ndarray) -> 
                 mask[a, b, c] = m
 
 
-@njit(cache=True, parallel=True)  # one form: its serial form runs 5-12x slower (kernel.py)
+@parallel_kernel(cache=True)
 def predict(
     d: int,
     u: np.ndarray,

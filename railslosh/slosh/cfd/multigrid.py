@@ -59,7 +59,7 @@ def neighbour_sum(x, cx, cy, cz, i, j, k, nx, ny, nz):
     return s
 
 
-@njit(cache=True, parallel=True)  # one form: its serial form runs 5-12x slower (kernel.py)
+@parallel_kernel(cache=True)
 def apply_a(x: np.ndarray, cx: np.ndarray, cy: np.ndarray, cz: np.ndarray, diag: np.ndarray, out: np.ndarray) -> None:
     """out = A x = diag x - sum_faces c x_nb."""
     nx, ny, nz = x.shape
@@ -77,7 +77,7 @@ def apply_a(x: np.ndarray, cx: np.ndarray, cy: np.ndarray, cz: np.ndarray, diag:
                 out[iu, ju, ku] = s
 
 
-@njit(cache=True, parallel=True)  # one form: its serial form runs 5-12x slower (kernel.py)
+@parallel_kernel(cache=True)
 def residual(
     x: np.ndarray,
     b: np.ndarray,
@@ -103,7 +103,7 @@ def residual(
                 r[iu, ju, ku] = b[iu, ju, ku] - s
 
 
-@njit(cache=True, parallel=True)  # one form: its serial form runs 5-12x slower (kernel.py)
+@parallel_kernel(cache=True)
 def smooth(
     x: np.ndarray,
     b: np.ndarray,

@@ -156,7 +156,7 @@ def face_phases(
     return 0, 1.0
 
 
-@njit(cache=True, parallel=True)  # one form: its serial form runs 5-12x slower (kernel.py)
+@parallel_kernel(cache=True)
 def assemble_faces(
     d: int,
     cc: np.ndarray,
@@ -182,7 +182,7 @@ def assemble_faces(
                 theta[a, b, c] = th
 
 
-@njit(cache=True, parallel=True)  # one form: its serial form runs 5-12x slower (kernel.py)
+@parallel_kernel(cache=True)
 def assemble_cells(
     cc: np.ndarray,
     ax: np.ndarray,

@@ -187,7 +187,7 @@ def wall_floor(
             floor[m] = v if v != 0.0 else 1e-300
 
 
-@parallel_kernel(cache=True)
+@parallel_kernel(cache=True, allocates=True)
 def compressibility(
     cc: np.ndarray,
     was: np.ndarray,

@@ -183,7 +183,7 @@ def _fv(f: np.ndarray, vol: np.ndarray, fc: float, i: int, j: int, k: int, i0: i
     return f[i0, j0, k0]
 
 
-@njit(cache=True, parallel=True)  # one form: its serial form runs 5-12x slower (kernel.py)
+@parallel_kernel(cache=True)
 def reconstruct(f: np.ndarray, vol: np.ndarray, nrm: np.ndarray, alpha: np.ndarray) -> None:
     """PLIC in every interface cell: Youngs normal (index space, L1-normalised, pointing
     out of the liquid) into nrm (3, nx, ny, nz) and the plane constant into alpha. A solid
