@@ -108,17 +108,19 @@ def _signal_status() -> int:
     return 128 + int(_SIGNAL["num"] or signal.SIGINT)
 
 
-def _compile_notice(sc, quiet: bool) -> bool:
+def _compile_notice(sc, quiet: bool, profile: str | None = None) -> bool:
     """Whether numba's cache of the kernels this run uses is cold (no index file newer than the
     source: the first run, or the code changed); unless ``quiet``, say so before the first
     kernel is compiled, with the recorded time of the parallel compile (``precompile``). The
-    sources looked at: those of the run's recorded kernels, else the wagon's and the CFD's."""
+    sources looked at: those of the run's recorded kernels (``profile``, by default
+    ``precompile.profile_of(sc)``), else the wagon's and the CFD's."""
     import os
 
     from .precompile import estimate, kernel_sources, profile_of
 
     root = Path(__file__).resolve().parent
-    sources = kernel_sources(profile_of(sc))
+    profile = profile or profile_of(sc)
+    sources = kernel_sources(profile)
     if not sources:
         sources = [root / "wagon" / "kernels.py"] if sc.run.mode == "coupled" else []
         if sc.slosh.model == "cfd":
@@ -133,7 +135,7 @@ def _compile_notice(sc, quiet: bool) -> bool:
             "__pycache__").glob(f"{src.stem}.*.nbi")
         if not any(p.stat().st_mtime >= src.stat().st_mtime for p in where):
             if not quiet:
-                est = estimate(profile_of(sc))
+                est = estimate(profile)
                 about = ("one to two minutes with the CFD, about 20 s without" if est is None else
                          f"about {est[0]:.0f} s, {est[1]} process{'es' if est[1] > 1 else ''}")
                 print(f"railslosh: compiling kernels (first run only: {about}) ...", file=sys.stderr, flush=True)
@@ -149,16 +151,17 @@ def _output_dir(args, out: Path):
     return OutputDir(out, "run", overwrite=args.overwrite, own=own)
 
 
-def _build(sc, plan, args, compiling: bool):
-    """The run's model. On a cold cache (``compiling``) the recorded kernels are compiled by all
-    the cores at once before the set-up calls them (``precompile``), and the time loop's own
-    ones by one exchange step taken and undone (``simulation.warm_up``) after it."""
+def _build(plan, args, compiling: str | None):
+    """The run's model. On a cold cache (``compiling``: the run's profile) the recorded kernels
+    are compiled by all the cores at once before the set-up calls them (``precompile``), and
+    the time loop's own ones by one exchange step taken and undone (``simulation.warm_up``)
+    after it."""
     from .build import build_model
 
     if compiling:
-        from .precompile import precompile, profile_of
+        from .precompile import precompile
 
-        precompile(profile_of(sc))
+        precompile(compiling)
     model = build_model(plan, args.workers, args.scheduler)
     if compiling:
         from .simulation import warm_up
@@ -200,13 +203,16 @@ def cmd_run(args) -> int:
     if StopRequest.requested:
         raise KeyboardInterrupt
     with od:  # --out claimed (checked) first: nothing is said about compiling before that
-        compiling = restart is None and _compile_notice(sc, args.quiet)
+        from .precompile import profile_of
+
+        profile = profile_of(sc)
+        compiling = profile if restart is None and _compile_notice(sc, args.quiet, profile) else None
         if restart is not None:  # a checkpoint of another scenario is refused before the model is built
             from .io.checkpoint import check_restart
 
             check_restart(sc, restart)
         t0 = time.perf_counter()  # the set-up (and the kernels' compilation) before the progress bar
-        model = _build(sc, plan, args, compiling)
+        model = _build(plan, args, compiling)
         setup = time.perf_counter() - t0
         if compiling and not args.quiet:
             print(f"railslosh: model built, kernels ready in {setup:.0f} s", file=sys.stderr, flush=True)

@@ -57,16 +57,16 @@ def profile_of(sc, threads: int | None = None) -> str:
 
 
 def _parallel_grid(sc, threads: int | None) -> bool:
-    """Whether a scenario's CFD grid runs on more than one thread (the solver's rule)."""
+    """Whether a scenario's CFD grid runs on more than one thread (the solver's rule,
+    ``SolverSettings.grid_threads``)."""
     import numba
 
     from .memory import cfd_grid
     from .slosh.cfd.settings import SolverSettings
 
-    if (threads or numba.config.NUMBA_NUM_THREADS) < 2:
-        return False
+    ceiling = numba.config.NUMBA_NUM_THREADS
     try:
-        return cfd_grid(sc).cells >= SolverSettings.parallel_cells
+        return SolverSettings().grid_threads(cfd_grid(sc).cells, threads or ceiling, ceiling) > 1
     except Exception:  # noqa: BLE001  (bad input is the build's to report; the guess only costs time)
         return False
 

@@ -51,11 +51,12 @@ def cmd_sweep(args: Any) -> int:
     check_path(out)  # before anything runs
     from ..cli import _compile_notice
     from ..precompile import precompile, profile_of
+    from .run import threads_per_case
 
     said = args.quiet  # a cold numba cache: said once; each kind of case's recorded kernels compiled on
-    threads = max(1, (os.cpu_count() or 1) // min(args.workers or os.cpu_count() or 1, len(study.cases) or 1))
+    threads = threads_per_case(min(args.workers or os.cpu_count() or 1, max(1, len(study.cases))))
     for profile, sc in {profile_of(c.scenario, threads): c.scenario for c in study.cases}.items():  # every core
-        if _compile_notice(sc, said):
+        if _compile_notice(sc, said, profile):
             said = True
             if args.scheduler is None:  # a cluster's workers have caches of their own
                 precompile(profile)

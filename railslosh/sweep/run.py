@@ -57,6 +57,11 @@ def run_case(name: str, scenario: dict, announce: bool = False, threads: int | N
     return {"name": name, "pid": pid, "summary": res.summary, "timeseries": res.timeseries}
 
 
+def threads_per_case(workers: int) -> int:
+    """Numba threads of each case when ``workers`` local worker processes share the cores."""
+    return max(1, (os.cpu_count() or 1) // workers)
+
+
 def _numba_threads(threads: int) -> None:
     """Numba's thread count in a local worker process. The first call starts numba's threads,
     and numba guards that with a multiprocessing RLock of the default context, which in a
@@ -337,7 +342,7 @@ def _run_sweep(study: Study, out: Path, workers: int | None, scheduler: str | No
         executor = SlotPool(n)
         prog.log(f"{len(todo)} case(s) to run on {n} worker process(es); output in {out}/")
     announce = progress and prog.rich is None
-    threads = max(1, (os.cpu_count() or 1) // n) if isinstance(executor, SlotPool) else None
+    threads = threads_per_case(n) if isinstance(executor, SlotPool) else None
     try:
         futs = {executor.submit(run_case, o.case.name, o.case.scenario.model_dump(), announce,
                                 threads): o for o in todo}

@@ -53,3 +53,11 @@ class SolverSettings:
     gas_theta_min: float = 0.05  # smallest interface distance with two bubble pressures (a film between is kicked)
     parallel_cells: int = 30000
     courant: str = "local"  # "local": max over cells of the cell's sum over d of |u_d| / h_d; "sum": sum of the maxima
+
+    def grid_threads(self, cells: int, ambient: int, ceiling: int) -> int:
+        """Numba threads for a grid of ``cells`` solved cells: ``threads`` (at most ``ceiling``,
+        numba's NUMBA_NUM_THREADS) if set, else the caller's ``ambient`` count from
+        ``parallel_cells`` cells on (a parallel launch costs 10-300 us), else one."""
+        if self.threads > 0:
+            return min(self.threads, ceiling)
+        return ambient if cells >= self.parallel_cells else 1

@@ -408,11 +408,9 @@ class CFDSolver(SolverReadout):
     def threads(self) -> int:
         """Numba threads for this grid: parallel kernels only pay off on large grids (a
         parallel launch costs 10-300 us, more on a loaded machine)."""
-        if self.set.threads > 0:
-            return min(self.set.threads, numba.config.NUMBA_NUM_THREADS)
         # the ambient setting (NUMBA_NUM_THREADS, or what a sweep worker set for its share of
         # the cores) is the ceiling: never start more threads than the caller allows
-        return numba.get_num_threads() if self.grid.cells >= self.set.parallel_cells else 1
+        return self.set.grid_threads(self.grid.cells, numba.get_num_threads(), numba.config.NUMBA_NUM_THREADS)
 
     def advance(self, motion: TankMotion) -> None:
         """Advance over the exchange step ``motion`` (t0 .. t0 + dt) in adaptive sub-steps."""
