@@ -121,6 +121,13 @@ def plan(scenario: Scenario) -> Plan:
     if scenario.slosh.model not in models:
         raise ScenarioError("slosh.model", scenario.slosh.model,
                             f"not available in this installation; available: {', '.join(sorted(models))}")
+    if scenario.coupling.liquid == "implicit":
+        vehicles = 0 if scenario.train.vehicles is None else len(list(scenario.train.expanded()))
+        if vehicles < 2:
+            raise ScenarioError("coupling.liquid", "implicit", "needs a train of two or more vehicles ([train]); "
+                                "a single wagon exchanges its liquid ('exchanged')")
+        if scenario.coupling.scheme != "remainder":
+            raise ScenarioError("coupling.liquid", "implicit", "needs coupling.scheme = 'remainder'")
     run = scenario.run
     whole_steps("run.end_time", run.end_time, run.exchange_step)  # the run ends on an exchange step
     n_out, n_ck, n_fields = output_every(scenario), checkpoint_every(scenario), fields_every(scenario)
@@ -280,7 +287,7 @@ def build_train(plan: Plan, workers: int = 1, scheduler: str | None = None):
     sc = plan.scenario
     r, c, b = sc.run, sc.coupling, sc.brake
     settings = RunSettings(r.initial_speed, r.gravity, r.integrator, r.rtol, r.atol, r.stop_speed,
-                           c.scheme, c.iterations, c.tolerance)
+                           c.scheme, c.iterations, c.tolerance, c.liquid)
     if b.kind == "torque":  # the rigid vehicles follow the wagons' cylinder timing
         law, tau, dead = 0.0, b.ramp_time, 0.0
     else:  # fill_timing: (2, t_95, t_a + t_d) for the UIC law, (1, tau, t_a) for the exponential

@@ -87,17 +87,30 @@ def origin_acceleration_map(pivot_z: float, bogie_arm: float = 0.0) -> np.ndarra
     return A
 
 
-def instantaneous_added_mass(S: np.ndarray, pivot_z: float, bogie_arm: float = 0.0) -> np.ndarray:
+def angular_acceleration_map() -> np.ndarray:
+    """alpha = B_a q'' (3, N_DOF): the tank's angular acceleration in the wagon's small-angle
+    kinematics (phi_c'', theta_c'', 0), rad/s^2 per unit generalised acceleration."""
+    B = np.zeros((3, L.N_DOF))
+    B[0, L.PHC], B[1, L.THC] = 1.0, 1.0
+    return B
+
+
+def instantaneous_added_mass(S: np.ndarray, pivot_z: float, bogie_arm: float = 0.0,
+                             S_alpha: np.ndarray | None = None) -> np.ndarray:
     """Added mass matrix (N_DOF, N_DOF) of a slosh remainder that responds instantly to g_eff:
     with S = dR/dg_eff (3, 3: the moment about O, kg m, e.g. a quasi-static free surface; or
     6, 3: force rows, kg, then moment rows) and g_eff = g_b - a_O, the remainder holds
     -T S A_O q'' (T: tank loads to generalised forces), which the wagon takes into its mass
-    matrix (M + A) q'' = Q instead of lagging it one exchange step."""
+    matrix (M + A) q'' = Q instead of lagging it one exchange step. ``S_alpha`` = dR/dalpha
+    (6, 3), if any, adds -T S_alpha B_a (alpha = B_a q'', ``angular_acceleration_map``)."""
     S = np.asarray(S, float)
     if S.shape[0] == 3:  # the moment alone
         S = np.vstack([np.zeros((3, 3)), S])
     T = np.column_stack([generalized_from_tank_loads(e[:3], e[3:], pivot_z, None, bogie_arm) for e in np.eye(6)])
-    return T @ S @ origin_acceleration_map(pivot_z, bogie_arm)  # minus dQ_rem / dq''
+    A = T @ S @ origin_acceleration_map(pivot_z, bogie_arm)  # minus dQ_rem / dq''
+    if S_alpha is not None:
+        A = A - T @ np.asarray(S_alpha, float) @ angular_acceleration_map()
+    return A
 
 
 def exchanged_load(slosh: SloshModel, loads: Loads, state: TankState, scheme: str) -> Loads:

@@ -42,6 +42,7 @@ class RunSettings:
     scheme: str = "remainder"
     iterations: int = 1
     tolerance: float = 1e-6
+    liquid: str = "exchanged"  # a train's mechanical analogues: "exchanged" or "implicit" (train_liquid)
 
 
 class WagonSide:

@@ -298,6 +298,7 @@ class CouplingConfig(BaseModel):
     scheme: Literal["remainder", "naive"] = Field("remainder", description="'remainder': the frozen liquid is in the wagon's equations and only the slosh remainder is exchanged (stable; correction 13 in docs/model.md); 'naive': the paper's Fig. 7, the total liquid load lagged one exchange step (unstable for heavy liquid, kept for demonstration).")
     iterations: int = Field(1, ge=1, le=50, description="Coupling iterations per exchange step (1: explicit); 1 .. 50. In a train the whole train's step is iterated, all exchanging wagons' loads relaxed together (docs/train.md, 'Iterated coupling').")
     tolerance: float = Field(1e-6, gt=0, description="Relative convergence tolerance of the coupling iterations on the exchanged force (relative to the wagon's weight; in a train the lightest exchanging wagon's), dimensionless; > 0.")
+    liquid: Literal["exchanged", "implicit"] = Field("exchanged", description="A train's mechanical analogues (slosh.model = 'mechanical'): 'exchanged': each wagon's liquid crosses once per exchange step, as every other model's; 'implicit': their oscillators are integrated inside the train's ODE, their loads at the same state (no lag: the energy balance closes; docs/train.md, 'The liquid inside the train's ODE'). Trains of two or more vehicles with coupling.scheme = 'remainder'; other slosh models stay exchanged.")
 
 
 class RunConfig(BaseModel):

@@ -55,7 +55,8 @@ class TankWagon:
         rest = TankState(cpl.gravity_vector(g, self.grade), np.zeros(3), np.zeros(3))  # level with the world
         self.loads = slosh.initialize(rest, 0.0)
         S = slosh.instantaneous_response(rest) if in_wagon and self.exchanging else None
-        self.A = None if S is None else cpl.instantaneous_added_mass(S, params.pivot_z, params.bogie_arm)
+        S_a = slosh.angular_response(rest) if S is not None else None
+        self.A = None if S is None else cpl.instantaneous_added_mass(S, params.pivot_z, params.bogie_arm, S_a)
         fr = slosh.wagon_frozen
         # creep coefficient from the static wheel load of the *loaded* wagon in every scheme
         w = WagonModel(params, contact, brake, g, Cargo(fr.mass, fr.centroid, fr.inertia), track=track,

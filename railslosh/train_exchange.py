@@ -52,20 +52,20 @@ def rigid_loads_all(S, mass, C, J):
 
 
 @njit(cache=True)
-def _one_wagon(t0, dt, S0, S1, d, v, m, lam, zeta, axis, pxe, corr, mass, c, J):
+def _one_wagon(t0, dt, S0, S1, d, v, m, lam, zeta, axis, pxe, arm, corr, mass, c, J):
     """``MechanicalModel.advance`` and ``_loads`` of one wagon: its oscillators' (d, v) at the
     end (in place), and the liquid's force, moment, centroid (3,) and first moment there."""
     if dt > 0 and d.size:
         nsub = osc.n_substeps(dt, np.max(lam), S0[2], S1[2])
-        d[:], v[:] = osc.substeps(d, v, zeta, lam, axis, S0[0:3], S1[0:3], dt, nsub)
+        d[:], v[:] = osc.substeps(d, v, zeta, lam, axis, arm, S0[0:3], S1[0:3], S0[6:9], S1[6:9], dt, nsub)
     force, moment = rigid_loads(S1, mass, c, J)
-    dF, dM, first = osc.loads(m, d, v, zeta, lam, axis, pxe, corr, S1[0:3])
+    dF, dM, first = osc.loads(m, d, v, zeta, lam, axis, pxe, arm, corr, S1[0:3], S1[6:9])
     centroid = c + first / mass if mass > 0 else c.copy()
     return force + dF, moment + dM, centroid, first
 
 
 @njit(cache=True)
-def advance_all(t0, dt, S0, S1, th, ph, Dm, Vm, nm, M, LAM, ZETA, AX, PXE, CORR, FM, FC, FJ, WM, WC, WJ,
+def advance_all(t0, dt, S0, S1, th, ph, Dm, Vm, nm, M, LAM, ZETA, AX, PXE, ARM, CORR, FM, FC, FJ, WM, WC, WJ,
                 pivot_z, arm, naive):
     """Every wagon's oscillators over [t0, t0 + dt] (Dm, Vm (wagons, modes) in place) and its
     loads at the end: force, moment, centroid (wagons, 3) and the exchanged generalised force
@@ -77,7 +77,7 @@ def advance_all(t0, dt, S0, S1, th, ph, Dm, Vm, nm, M, LAM, ZETA, AX, PXE, CORR,
         k = nm[i]
         d, v = Dm[i, :k], Vm[i, :k]
         F[i], Mo[i], C[i], FIRST[i] = _one_wagon(t0, dt, S0[i], S1[i], d, v, M[i, :k], LAM[i, :k], ZETA[i, :k],
-                                                 AX[i, :k], PXE[i, :k], CORR[i], FM[i], FC[i], FJ[i])
+                                                 AX[i, :k], PXE[i, :k], ARM[i, :k], CORR[i], FM[i], FC[i], FJ[i])
         f, mo = F[i].copy(), Mo[i].copy()
         if not naive:
             rf, rm = rigid_loads(S1[i], WM[i], WC[i], WJ[i])
@@ -102,11 +102,11 @@ class MechanicalBatch:
         nw, k = len(sloshes), max(s.m.size for s in sloshes)
         self.nm = np.array([s.m.size for s in sloshes])
         self.M, self.LAM, self.ZETA = np.zeros((nw, k)), np.ones((nw, k)), np.zeros((nw, k))
-        self.AX, self.PXE = np.zeros((nw, k), np.int64), np.zeros((nw, k, 3))
+        self.AX, self.PXE, self.ARM = np.zeros((nw, k), np.int64), np.zeros((nw, k, 3)), np.zeros((nw, k, 3))
         for i, s in enumerate(sloshes):
             n = s.m.size
             self.M[i, :n], self.LAM[i, :n], self.ZETA[i, :n] = s.m, s.lam, s.zeta
-            self.AX[i, :n], self.PXE[i, :n] = s.axis, s.pxe
+            self.AX[i, :n], self.PXE[i, :n], self.ARM[i, :n] = s.axis, s.pxe, s.arm
         self.CORR = np.array([s.static_corr for s in sloshes], float).reshape(nw, 3)
         self.frozen = self._bodies([s.frozen for s in sloshes])
         self.wagon_frozen = self._bodies([s.wagon_frozen for s in sloshes])
@@ -136,7 +136,7 @@ class MechanicalBatch:
         and the exchanged generalised force (wagons, 22) at the end (``angles``: (wagons, 2),
         the car bodies' pitch and roll there)."""
         out = advance_all(t0, dt, S0, S1, np.ascontiguousarray(angles[:, 0]), np.ascontiguousarray(angles[:, 1]),
-                          self.D, self.V, self.nm, self.M, self.LAM, self.ZETA, self.AX, self.PXE, self.CORR,
+                          self.D, self.V, self.nm, self.M, self.LAM, self.ZETA, self.AX, self.PXE, self.ARM, self.CORR,
                           *self.frozen, *self.wagon_frozen, self.pivot_z, self.arm, self.naive)
         self.push(t0 + dt)
         # the models' linear-range record

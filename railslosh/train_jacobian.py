@@ -114,6 +114,13 @@ class TrainJacobian:
             nq = [1 if w is None else N for w in self.wagons]
             q = np.concatenate([o + np.arange(k) for o, k in zip(self.off, nq, strict=True)])
             v = np.concatenate([o + k + np.arange(k) for o, k in zip(self.off, nq, strict=True)])
+            lq = self.liquid
+            if lq is not None:  # each implicit wagon's oscillators in its vehicle's block
+                for j, k in enumerate(lq.rows):
+                    i = self.iw[int(k)]
+                    blocks[i] = np.concatenate((blocks[i], lq.indices(j)))
+                lq_q, lq_v = lq.kinematic()
+                q, v = np.concatenate((q, lq_q)), np.concatenate((v, lq_v))
             self._blocks = BlockPattern(blocks, *self._jac_rows_cols(), (q, v))
         return self._blocks, vals
 
@@ -132,6 +139,10 @@ class TrainJacobian:
                 cols.append(np.array([o + 1, o + 1]))
         if self.n > 1:
             r, c = self._coupling_entries()[:2]
+            rows.append(r)
+            cols.append(c)
+        if self.liquid is not None:
+            r, c = self.liquid.jac_pattern([self.off[self.iw[int(k)]] for k in self.liquid.rows])
             rows.append(r)
             cols.append(c)
         self._rc = (np.concatenate(rows), np.concatenate(cols))
@@ -154,6 +165,12 @@ class TrainJacobian:
             z = [np.ascontiguousarray(a, float).reshape(self.ns, nc) for a in (ev.dF_dz, ev.dg_ds, ev.dg_dsd, ev.dg_dz)]
             vals.append(_coupling_values(j, k, *bases, np.ascontiguousarray(ev.dF_ds, float),
                                          np.ascontiguousarray(ev.dF_dsd, float), *z))
+        if self.liquid is not None:
+            Y = y[self._wsel].reshape(len(self.iw), 2 * N)
+            rows = self.liquid.rows
+            grades = self.angles(Y[rows, L.X] - self.start_offset[np.asarray(self.iw)[rows]])
+            f = np.concatenate(([0.0], self.couplings(y)[2].force, [0.0]))
+            vals.append(self.liquid.jac_values(t, Y, (f[:-1] - f[1:])[self.iw], self._B, self._kargs, grades, y))
         return np.concatenate(vals)
 
     def _coupling_entries(self) -> tuple:

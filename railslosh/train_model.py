@@ -81,6 +81,7 @@ class TrainModel(TrainJacobian, TrainCoupling):
         self.units = list(units)
         self.iz, self.ns = size, law.n_state
         self.size = size + self.ns * (self.n - 1)
+        self.liquid = self._implicit_liquids(run)  # the mechanical analogues inside the ODE, if any
         self._f_cmd = self._rigid_brakes()  # the rigid vehicles' final brake commands, N
         self._f_adh = np.array([self.contact.friction_coefficient * u.mass * run.gravity
                                 if isinstance(u, RigidUnit) else 0.0 for u in units])  # their adhesion, N
@@ -99,7 +100,7 @@ class TrainModel(TrainJacobian, TrainCoupling):
         i_v = self.off[0] + (N + L.X if self.wagons[0] is not None else 1)
         stop = Event(lambda t, y: y[i_v] - run.stop_speed, direction=-1.0, count=1)
         atol = np.full(self.size, run.atol)
-        atol[self.iz:] = 1.0  # coupling states: N
+        atol[self.iz:self.iz + self.ns * (self.n - 1)] = 1.0  # coupling states: N
         scheme = run.integrator
         if scheme == "rk4":
             raise ScenarioError("run.integrator", scheme, "a train needs an implicit integrator: 'ros23' or 'radau'")
@@ -119,6 +120,26 @@ class TrainModel(TrainJacobian, TrainCoupling):
         self.pool, self._remote = None, []  # the CFD wagons' worker processes (``use_workers``)
 
     # ------------------------------------------------------------------ set-up
+    def _implicit_liquids(self, run: RunSettings):
+        """``coupling.liquid = "implicit"``: the wagons whose mechanical analogue (under-damped) goes
+        inside the ODE (``train_liquid``), no longer exchanging; their states after the couplings'."""
+        if run.liquid != "implicit" or self.n < 2:
+            return None
+        from .train_liquid import ImplicitLiquids
+
+        rows = [k for k, w in enumerate(w for w in self.wagons if w is not None)
+                if w.exchanging and w.A is not None and tx.batchable([w.slosh], run.scheme)]
+        if not rows:
+            return None
+        ws = [w for w in self.wagons if w is not None]
+        for k in rows:
+            ws[k].exchanging = False
+        liquid = ImplicitLiquids(rows, [ws[k].slosh for k in rows], [ws[k].A for k in rows],
+                                 np.array([ws[k].unit.wagon.pivot_z for k in rows], float),
+                                 np.array([ws[k].unit.wagon.bogie_arm for k in rows], float), self.size, run.gravity)
+        self.size += liquid.size
+        return liquid
+
     def _rigid_brakes(self) -> np.ndarray:
         """Final brake command of each rigid vehicle (0 for wagons), N: its brake_force, else the
         force that gives it the standard stop of its braked weight (``braked_weight.rigid_brake_force``;
@@ -210,7 +231,9 @@ class TrainModel(TrainJacobian, TrainCoupling):
                 y[o:o + 2] = (x, speed)
             else:
                 y[o:o + 2 * N] = w.y0(speed)
-        y[self.iz:] = self.law.initial_state(self.n - 1).ravel()
+        y[self.iz:self.iz + self.ns * (self.n - 1)] = self.law.initial_state(self.n - 1).ravel()
+        if self.liquid is not None:
+            y[self.liquid.start:] = self.liquid.state0()
         return y
 
     # ------------------------------------------------------------------ equations
@@ -227,7 +250,7 @@ class TrainModel(TrainJacobian, TrainCoupling):
             return c[1]
         u, ud = self._u(y)
         s, sd = u[:-1] - u[1:], ud[:-1] - ud[1:]
-        z = y[self.iz:].reshape(self.ns, self.n - 1)
+        z = y[self.iz:self.iz + self.ns * (self.n - 1)].reshape(self.ns, self.n - 1)
         out = s, sd, self.law.evaluate(s, sd, z)
         self._last_cpl = (y.copy(), out)
         return out
@@ -258,13 +281,19 @@ class TrainModel(TrainJacobian, TrainCoupling):
         G = f[:-1] - f[1:]
         out = np.empty_like(y)
         if self.iw:
-            D = _rhs_all(t, y[self._wsel].reshape(len(self.iw), 2 * N), G[self.iw], self._B, *self._kargs)
+            Y = y[self._wsel].reshape(len(self.iw), 2 * N)
+            D = _rhs_all(t, Y, G[self.iw], self._B, *self._kargs)
+            if self.liquid is not None:  # the wagons with their analogue inside the ODE
+                lq, rows = self.liquid, self.liquid.rows
+                grades = self.angles(Y[rows, L.X] - self.start_offset[np.asarray(self.iw)[rows]])
+                D[rows], out[lq.start:lq.start + lq.size] = lq.rhs(t, Y, G[self.iw], self._B, self._kargs,
+                                                                   grades, y)
             out[self._wsel] = D.ravel()
         for i in self._irigid:
             o = self.off[i]
             out[o] = y[o + 1]
             out[o + 1] = (G[i] + self._rigid_forces(t, i, float(y[o + 1]), float(y[o]))[0]) / self.units[i].inertia
-        out[self.iz:] = ev.rate.ravel()
+        out[self.iz:self.iz + self.ns * (self.n - 1)] = ev.rate.ravel()
         return out
 
 
@@ -385,6 +414,9 @@ class TrainModel(TrainJacobian, TrainCoupling):
         if self._wsp:
             self._wsp_update(t0, self.y)
         self.coupler.advance(t0, dt, self)
+        if self.liquid is not None:  # the analogues' states into their models, their linear range kept
+            self.liquid.push(self.y, self.t)
+            self.liquid.loads(self._packed_states(self.t, self.y)[self.liquid.rows])
 
     # ------------------------------------------------------------------ CFD wagons in workers
     def use_workers(self, workers: int, scheduler: str | None = None) -> None:
@@ -500,6 +532,10 @@ class TrainModel(TrainJacobian, TrainCoupling):
             Fr, Mr = tx.rigid_loads_all(S, *self._frozen)
             for k in self._xk:  # the exchanging wagons: their liquid's loads
                 Fr[k], Mr[k] = self.wagons[self.iw[k]].load_vectors()
+            if self.liquid is not None:  # the implicit ones: the frozen liquid's and the oscillators'
+                Fl, Ml = self.liquid.loads(S[self.liquid.rows])
+                Fr[self.liquid.rows] += Fl
+                Mr[self.liquid.rows] += Ml
             F[self.iw], M[self.iw] = Fr, Mr
             q = y[self._wsel].reshape(len(self.iw), 2 * N)[:, :N]
             lp = self._lp[:, None]  # WagonModel.wheel_loads of every wagon
@@ -533,4 +569,6 @@ class TrainModel(TrainJacobian, TrainCoupling):
             self._restack(k)
         if self._batch is not None:
             self._batch.pull()
+        if self.liquid is not None:
+            self.liquid.push(self.y, self.t)
         self._states = self._tank_states(self.t, self.y)

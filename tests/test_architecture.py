@@ -19,7 +19,8 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("errors",),
     ("integrators", "outputs", "wagon", "tank", "slosh", "train"),  # physics
     ("frame", "tank_wagon", "coupling", "model", "motion", "prescribed", "train_wagon", "train_jacobian",
-     "train_exchange", "train_coupling", "train_model", "train_workers", "train_dask"),  # models (own the state)
+     "train_exchange", "train_coupling", "train_energy", "train_liquid", "train_model", "train_workers",
+     "train_dask"),  # models
     ("scenario", "input_checks", "presets"),                     # the schema and its vehicle data
     ("build", "memory", "summary", "io", "io.atomic", "io.motion_table", "io.timeseries", "io.checkpoint",
      "io.fields", "io.vtk_xml", "io.tank_surface", "io.outdir", "io.openfoam"),
@@ -30,7 +31,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
 #: physics modules allowed to read the schema: the factory of each package, in one place
 FACTORIES = {"tank.factory"}  # build_tank(TankConfig)
 LAYOUT_USERS = ("wagon", "frame", "tank_wagon", "coupling", "model", "train_model", "train_wagon", "train_jacobian",
-                "train_exchange", "train_coupling")
+                "train_exchange", "train_coupling", "train_energy", "train_liquid")
 
 
 def _name(path: Path) -> str:

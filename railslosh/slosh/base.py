@@ -145,6 +145,19 @@ def g_eff_derivative(fn, state: TankState, rel_step: float = 1e-4) -> np.ndarray
     return np.column_stack(S)
 
 
+def alpha_derivative(fn, state: TankState, step: float = 1e-3) -> np.ndarray:
+    """d fn / d alpha (k, 3) by central differences at ``state`` (fn: TankState -> (k,) array;
+    step in rad/s^2, g_eff and omega held)."""
+    a = np.asarray(state.alpha, float)
+    S = []
+    for k in range(3):
+        da = np.zeros(3)
+        da[k] = step
+        up, dn = (np.asarray(fn(TankState(state.g_eff, state.omega, a + s * da)), float) for s in (1.0, -1.0))
+        S.append((up - dn) / (2 * step))
+    return np.column_stack(S)
+
+
 def rigid_loads(body: RigidBody, state: TankState) -> Loads:
     """Force and moment of a rigid body on the tank (Newton-Euler, see module docstring)."""
     c = body.centroid
@@ -222,6 +235,12 @@ class SloshModel(ABC):
         (``coupling.instantaneous_added_mass``)."""
         S = self.instantaneous_moment(state)
         return None if S is None else np.vstack([np.zeros((3, 3)), S])
+
+    def angular_response(self, state: TankState) -> np.ndarray | None:
+        """dR/dalpha (6, 3) of the remainder's force (kg m) and moment about O (kg m^2) at
+        ``state``: the part that follows the tank's angular acceleration with no delay (None:
+        none), which goes into the mass matrix beside ``instantaneous_response``."""
+        return None
 
     def checkpoint(self) -> Any:
         """An object from which ``restore`` can put the model back to this state."""

@@ -4,10 +4,13 @@ linear modes of the actual tank (:mod:`railslosh.slosh.modal`) plus the frozen l
 Per direction e (x: longitudinal, y: transverse) and mode n the oscillator displacement d_n
 (relative to the tank) obeys
 
-    d_n'' + 2 zeta_n omega_n d_n' + omega_n^2 d_n = e . g_eff(t),   omega_n^2 = lam_n g_eff,z(t)
+    d_n'' + 2 zeta_n omega_n d_n' + omega_n^2 d_n = e . g_eff(t) - alpha(t) . arm_n,
+    omega_n^2 = lam_n g_eff,z(t)
 
-(the linear free-surface modes forced by the tank's effective gravity, g_eff = g_tank - a_O;
-its z component modulates the stiffness). The loads are those of the frozen liquid at rest
+(the linear free-surface modes forced by the tank's effective gravity, g_eff = g_tank - a_O,
+less the tank's angular acceleration at the mass's point p_n: arm_n = p_n x e, its roll entry
+zeroed for the transverse masses of a tank of revolution about x, whose liquid a roll about the
+axis does not move; g_eff,z modulates the stiffness). The loads are those of the frozen liquid at rest
 (``rigid_loads(frozen, state)``: exact total mass, centroid, static moment and rigid inertia)
 plus, for every oscillator of mass m_n at p_n (height z_n, lateral offset),
 
@@ -24,8 +27,10 @@ Damping: the laminar wall boundary layers of each mode (Case & Parkinson 1957; M
 zeta_n = 1/2 sqrt(nu / (2 omega_n)) int_wall |grad_t phi_n|^2 dS / int_V |grad phi_n|^2 dV
 (``Mode.damping_ratio``), nu = viscosity / density, so zeta ~ sqrt(nu).
 
-Not modelled: excitation of the modes by the tank's angular acceleration (pitch, roll; the
-frozen body carries the rigid part of it), nonlinear (large-amplitude) slosh.
+The alpha . arm_n forcing is the reciprocal of the moment's -(p_n x e) d_n'' term: with it the
+analogue coupled to the car body conserves energy (a train's energy balance,
+``train_energy``); without it that moment does work on the pitch and roll that the modes never
+take back (docs/slosh-models.md, "Energy"). Not modelled: nonlinear (large-amplitude) slosh.
 
 Integration: exact solution of each damped oscillator over sub-steps with the forcing linear
 in time (TankMotion interpolates linearly) and omega frozen at the sub-step midpoint.
@@ -40,7 +45,17 @@ import numpy as np
 from scipy.linalg import expm
 
 from . import oscillators as osc
-from .base import Loads, RigidBody, SloshModel, TankMotion, TankState, g_eff_derivative, register, rigid_loads
+from .base import (
+    Loads,
+    RigidBody,
+    SloshModel,
+    TankMotion,
+    TankState,
+    alpha_derivative,
+    g_eff_derivative,
+    register,
+    rigid_loads,
+)
 from .modal import ModalResult, compute_modes
 from .rigid import frozen_liquid, liquid_body
 
@@ -98,6 +113,7 @@ class MechanicalModel(SloshModel):
         self.zeta = np.array(zeta, float)
         self.e = np.eye(3)[self.axis] if self.axis.size else np.zeros((0, 3))
         self.pxe = np.cross(self.pos, self.e) if self.axis.size else np.zeros((0, 3))
+        self.arm = self.pxe.copy()  # the forcing's alpha . arm (oscillators.forcing; from_scenario)
         self.static_corr = corr  # kg m: residual first-moment per unit tilt, x and y
         self._extra_names = [f"d_{'xy'[a]}{i + 1}" for i, a in enumerate(self.axis)]
         self._rise_scale = self._surface_rise_scale(modal)
@@ -187,6 +203,8 @@ class MechanicalModel(SloshModel):
             res = float(hi[2] - lo[2]) / 25.0
         model = cls.from_config(tank, scenario.liquid, scenario.slosh, scenario.run.gravity, resolution=res)
         model.frozen = model.wagon_frozen = liquid_body(tank, model.frozen)
+        if getattr(tank, "axisymmetric_x", False):  # the roll moves no liquid: nor the transverse masses
+            model.arm[model.axis == 1, 0] = 0.0
         model.ullage = float(model.modal.level_z - tank.bounds()[0][2])  # z down: the level below the top
         return model
 
@@ -196,7 +214,8 @@ class MechanicalModel(SloshModel):
         return self.lam * max(float(state.g_eff[2]), 0.0)
 
     def _forcing(self, state: TankState) -> np.ndarray:
-        return self.e @ state.g_eff
+        """f_n = e_n . g_eff - alpha . arm_n (``oscillators.forcing``), m/s^2."""
+        return self.e @ np.asarray(state.g_eff, float) - self.arm @ np.asarray(state.alpha, float)
 
     def initialize(self, state: TankState, t0: float = 0.0) -> Loads:
         """Oscillators at their static deflection under ``state`` (surface normal to g_eff)."""
@@ -211,11 +230,12 @@ class MechanicalModel(SloshModel):
     def advance(self, motion: TankMotion) -> Loads:
         if motion.dt > 0 and self.m.size:
             g0, g1 = np.asarray(motion.start.g_eff, float), np.asarray(motion.end.g_eff, float)
+            a0, a1 = np.asarray(motion.start.alpha, float), np.asarray(motion.end.alpha, float)
             nsub = osc.n_substeps(float(motion.dt), self._lam_max, float(g0[2]), float(g1[2]))
             h = motion.dt / nsub
             if self._underdamped:  # every mode under-damped (or drifting freely): the kernel
-                self.d, self.v = osc.substeps(self.d, self.v, self.zeta, self.lam, self.axis, g0, g1,
-                                              float(motion.dt), nsub)
+                self.d, self.v = osc.substeps(self.d, self.v, self.zeta, self.lam, self.axis, self.arm, g0, g1,
+                                              a0, a1, float(motion.dt), nsub)
             else:  # an over-damped mode: the general step, sub-step by sub-step
                 for k in range(nsub):
                     t0 = motion.t0 + k * h
@@ -269,15 +289,26 @@ class MechanicalModel(SloshModel):
 
         return g_eff_derivative(remainder, state)
 
+    def angular_response(self, state: TankState) -> np.ndarray:
+        """dR/dalpha (6, 3) at fixed oscillator states, by central differences of ``_loads``:
+        d_n'' holds -alpha . (p_n x e), so the sloshing masses do not follow the tank's pitch and
+        roll accelerations at once either (an added inertia -m_n (p_n x e)(p_n x e)^T about O)."""
+        def remainder(st: TankState) -> np.ndarray:
+            r = self.remainder(self._loads(st), st)
+            return np.concatenate([r.force, r.moment])
+
+        return alpha_derivative(remainder, state)
+
     def accelerations(self, state: TankState) -> np.ndarray:
         """d_n'' of the oscillators under ``state``, m/s^2."""
-        return osc.accelerations(self.d, self.v, self.zeta, self.lam, self.axis, np.asarray(state.g_eff, float))
+        return osc.accelerations(self.d, self.v, self.zeta, self.lam, self.axis, self.arm,
+                                 np.asarray(state.g_eff, float), np.asarray(state.alpha, float))
 
     def _loads(self, state: TankState) -> Loads:
         base = rigid_loads(self.frozen, state)
         g = np.asarray(state.g_eff, float)
-        dF, dM, first = osc.loads(self.m, self.d, self.v, self.zeta, self.lam, self.axis, self.pxe,
-                                  self.static_corr, g)
+        dF, dM, first = osc.loads(self.m, self.d, self.v, self.zeta, self.lam, self.axis, self.pxe, self.arm,
+                                  self.static_corr, g, np.asarray(state.alpha, float))
         force, moment = base.force + dF, base.moment + dM
         mass = self.frozen.mass
         centroid = self.frozen.centroid + first / mass if mass > 0 else base.centroid

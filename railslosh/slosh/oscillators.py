@@ -2,10 +2,12 @@
 
 ``substeps`` advances every under-damped oscillator
 
-    d'' + 2 zeta w d' + w^2 d = f(t),   f = g_eff[axis] linear in time, w^2 = lam g_eff,z
+    d'' + 2 zeta w d' + w^2 d = f(t),   f = e . (g_eff - alpha x p) = g_eff[axis] - alpha . (p x e),
+    w^2 = lam g_eff,z
 
-exactly over ``nsub`` sub-steps of one exchange step, g_eff linear between its values at the
-step's ends and w frozen at each sub-step's midpoint: with the particular solution
+exactly over ``nsub`` sub-steps of one exchange step (f: the effective gravity less the tank's
+angular acceleration at the mass's point p, linear in time between the step's ends; w frozen at
+each sub-step's midpoint): with the particular solution
 d_p = A + B tau (B = f'/w^2, A = (f0 - 2 zeta w B)/w^2) the homogeneous rest u = d - d_p is
 the damped free oscillation, u(h) = e^(-zeta w h) [(cos w_d h + zeta w/w_d sin w_d h) u0 +
 sin w_d h / w_d u0'] (w_d = w sqrt(1 - zeta^2)). ``mechanical.MechanicalModel`` falls back to
@@ -31,18 +33,29 @@ def n_substeps(dt, lam_max, gz0, gz1):
 
 
 @njit(cache=True)
-def substeps(d, v, zeta, lam, axis, g_start, g_end, dt, nsub):
+def forcing(g, alpha, axis, arm, n):
+    """f_n = g_eff[axis_n] - alpha . arm_n, m/s^2 (module doc): the tank's acceleration at the
+    sloshing mass's point along its axis, arm_n = p_n x e_n, as the moment -m_n d_n'' (p_n x e_n)
+    it returns to the tank requires (without it the analogue does work on the car body's pitch
+    that it never takes back: docs/slosh-models.md); arm_n's roll entry is zero for the
+    transverse masses of a tank of revolution about x, whose liquid the roll does not move."""
+    return g[axis[n]] - (alpha[0] * arm[n, 0] + alpha[1] * arm[n, 1] + alpha[2] * arm[n, 2])
+
+
+@njit(cache=True)
+def substeps(d, v, zeta, lam, axis, arm, g_start, g_end, a_start, a_end, dt, nsub):
     """(d, v) after dt in nsub exact sub-steps (module doc; zeta < 1; a mode with no restoring
-    force, w^2 = 0, drifts freely under the forcing); inputs are not changed."""
+    force, w^2 = 0, drifts freely under the forcing); g_* and a_* the effective gravity and
+    angular acceleration at the step's ends; inputs are not changed."""
     d, v = d.copy(), v.copy()
     h = dt / nsub
     for k in range(nsub):
         a0, a1, am = k / nsub, (k + 1) / nsub, (k + 0.5) / nsub
         gz = (1.0 - am) * g_start[2] + am * g_end[2]
         for n in range(d.shape[0]):
-            i = axis[n]
-            f0 = (1.0 - a0) * g_start[i] + a0 * g_end[i]
-            f1 = (1.0 - a1) * g_start[i] + a1 * g_end[i]
+            fs, fe = forcing(g_start, a_start, axis, arm, n), forcing(g_end, a_end, axis, arm, n)
+            f0 = (1.0 - a0) * fs + a0 * fe
+            f1 = (1.0 - a1) * fs + a1 * fe
             w2 = lam[n] * max(gz, 0.0)
             if w2 <= 0.0:  # d'' = f0 + (f1 - f0) tau / h
                 slope = (f1 - f0) / h
@@ -62,21 +75,22 @@ def substeps(d, v, zeta, lam, axis, g_start, g_end, dt, nsub):
 
 
 @njit(cache=True)
-def accelerations(d, v, zeta, lam, axis, g):
-    """d_n'' = g[axis_n] - 2 zeta_n w_n d_n' - w_n^2 d_n, w_n^2 = lam_n max(g_z, 0)."""
+def accelerations(d, v, zeta, lam, axis, arm, g, alpha):
+    """d_n'' = f_n - 2 zeta_n w_n d_n' - w_n^2 d_n, w_n^2 = lam_n max(g_z, 0), f_n = ``forcing``."""
     out = np.empty(d.shape[0])
     for n in range(d.shape[0]):
         w2 = lam[n] * max(g[2], 0.0)
-        out[n] = g[axis[n]] - 2.0 * zeta[n] * math.sqrt(w2) * v[n] - w2 * d[n]
+        out[n] = forcing(g, alpha, axis, arm, n) - 2.0 * zeta[n] * math.sqrt(w2) * v[n] - w2 * d[n]
     return out
 
 
 @njit(cache=True)
-def loads(m, d, v, zeta, lam, axis, pxe, corr, g):
-    """(dF, dM, first) of the oscillators under g_eff = g (module doc), with the static
-    correction corr (kg m per unit tilt, x and y): its first moment corr g_h / g_z and moment
-    (corr g_h / g_z) x g added; first: the liquid's first moment about its rest (kg m)."""
-    acc = accelerations(d, v, zeta, lam, axis, g)
+def loads(m, d, v, zeta, lam, axis, pxe, arm, corr, g, alpha):
+    """(dF, dM, first) of the oscillators under g_eff = g and angular acceleration alpha (module
+    doc), with the static correction corr (kg m per unit tilt, x and y): its first moment
+    corr g_h / g_z and moment (corr g_h / g_z) x g added; first: the liquid's first moment about
+    its rest (kg m)."""
+    acc = accelerations(d, v, zeta, lam, axis, arm, g, alpha)
     dF, dM, first = np.zeros(3), np.zeros(3), np.zeros(3)
     for n in range(d.shape[0]):
         i = axis[n]
