@@ -297,6 +297,12 @@ def build_train(plan: Plan, workers: int = 1, scheduler: str | None = None):
     model = TrainModel(train_units(plan), coupling_law(sc.train.coupling), sc.contact, settings, sc.track, buffer_z,
                        tau, sc.contact.creep_regularization_speed, (law, dead, b.position))
     model.use_workers(workers, scheduler)
+    if sc.output.energy_balance:
+        try:
+            model.track_energy()
+        except ValueError as exc:
+            model.close()
+            raise ScenarioError("output.energy_balance", True, str(exc)) from None
     return model
 
 

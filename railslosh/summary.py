@@ -108,6 +108,11 @@ SUMMARY: tuple[Key, ...] = (
     Key("max_surface_rise_compartment", "compartment of max rise", "", "int",
         "the compartment (1 the rearmost, between the baffles) where it occurs"),
     Key("max_surface_rise_vehicle", "vehicle of max rise", "", "int", "the vehicle (1 the front one) in a train"),
+    Key("energy_balance_residual", "energy balance residual", "1", "float",
+        "a train with output.energy_balance: the largest magnitude of E(t) + D(t) - E(0) over the initial kinetic energy "
+        "(railslosh.train_energy; null: not kept)"),
+    Key("energy_dissipated_J", "energy dissipated", "J", "float",
+        "a train with output.energy_balance: the energy the brakes, creep, dampers, couplings and liquid took"),
     Key("warnings", "warnings", "", "list", "present when a figure above could not be trusted: what, and what to change"),
 )
 #: fewer samples than this up to the stop leave the braking unresolved (the maximum deceleration is not reported)
@@ -229,6 +234,11 @@ FAST_SPEED = 200.0 / 3.6
 NEAR_FULL = 0.9
 
 
+def _float(v) -> float | None:
+    """v as a float (None stays None)."""
+    return None if v is None else float(v)
+
+
 def summarize(case: dict, arrays: dict, info: dict, events: dict, diagnostics: dict, status: dict) -> dict:
     """The summary.json dictionary (keys and types of ``SUMMARY``).
 
@@ -281,6 +291,7 @@ def summarize(case: dict, arrays: dict, info: dict, events: dict, diagnostics: d
         out["error"] = str(status["error"])
     if status.get("interrupted"):
         out["interrupted"] = True
+    out.update({k: _float(diagnostics.get(k)) for k in ("energy_balance_residual", "energy_dissipated_J")})
     rise = diagnostics.get("max_surface_rise_ratio")
     out["max_surface_rise_ratio"] = None if rise is None else float(rise)
     for key in ("max_surface_rise_m", "max_surface_rise_compartment", "max_surface_rise_vehicle"):

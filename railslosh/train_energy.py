@@ -148,3 +148,16 @@ class EnergyBalance:
         self.residual = sum(E.values()) + sum(self.dissipated.values()) - self.e0
         self.worst = max(self.worst, abs(self.residual))
         return self.residual
+
+    def checkpoint(self) -> dict:
+        """The balance's accumulators as plain data."""
+        return {"e0": self.e0, "t": self.t, "kinetic0": self.kinetic0, "dissipated": dict(self.dissipated),
+                "power": dict(self._P), "residual": self.residual, "worst": self.worst}
+
+    def restore(self, c: dict) -> None:
+        """Back to ``checkpoint``'s accumulators (the model restored to the same state)."""
+        self.e0, self.t, self.kinetic0 = float(c["e0"]), float(c["t"]), float(c["kinetic0"])
+        self.dissipated = {k: float(v) for k, v in c["dissipated"].items()}
+        self._P = {k: float(v) for k, v in c["power"].items()}
+        self.residual, self.worst = float(c["residual"]), float(c["worst"])
+        self.stored = _parts(self.model)[0]

@@ -118,6 +118,7 @@ class TrainModel(TrainJacobian, TrainCoupling):
         self.coupler = cpl.Coupler(run.scheme, run.iterations, run.tolerance, min(weights, default=1.0),
                                    np.inf, np.inf)  # the guard is each wagon's own
         self.pool, self._remote = None, []  # the CFD wagons' worker processes (``use_workers``)
+        self.energy = None  # the energy balance (``track_energy``), if kept
 
     # ------------------------------------------------------------------ set-up
     def _implicit_liquids(self, run: RunSettings):
@@ -417,6 +418,15 @@ class TrainModel(TrainJacobian, TrainCoupling):
         if self.liquid is not None:  # the analogues' states into their models, their linear range kept
             self.liquid.push(self.y, self.t)
             self.liquid.loads(self._packed_states(self.t, self.y)[self.liquid.rows])
+        if self.energy is not None:
+            self.energy.update()
+
+    def track_energy(self) -> None:
+        """Keep the energy balance from now on (``train_energy.EnergyBalance``; ValueError where it
+        does not apply), reported by ``diagnostics``."""
+        from .train_energy import EnergyBalance
+
+        self.energy = EnergyBalance(self)
 
     # ------------------------------------------------------------------ CFD wagons in workers
     def use_workers(self, workers: int, scheduler: str | None = None) -> None:
@@ -505,13 +515,15 @@ class TrainModel(TrainJacobian, TrainCoupling):
         """The largest ``max_surface_rise_ratio`` of the wagons' mechanical analogues (their
         linear range, ``MechanicalModel.surface_rise_ratio``) and its vehicle (1-based); the
         slosh models' other figures are per wagon and left out."""
+        out = {} if self.energy is None else {"energy_balance_residual": self.energy.worst / self.energy.kinetic0,
+                                              "energy_dissipated_J": float(sum(self.energy.dissipated.values()))}
         rises = [(w.slosh.max_rise, i) for i, w in enumerate(self.wagons)
                  if w is not None and hasattr(w.slosh, "max_rise")]
         if not rises:
-            return {}
+            return out
         r, i = max(rises)
         worst = self.wagons[i].slosh
-        return {"max_surface_rise_ratio": float(r), "max_surface_rise_vehicle": i + 1,
+        return {**out, "max_surface_rise_ratio": float(r), "max_surface_rise_vehicle": i + 1,
                 "max_surface_rise_m": float(worst.max_rise_m),
                 "max_surface_rise_compartment": float(worst.max_rise_compartment)}
 
@@ -557,7 +569,8 @@ class TrainModel(TrainJacobian, TrainCoupling):
         st = self.stepper.state()
         if self.run.integrator == "radau":  # its sparse LU factors are objects, not data: a fresh solver on restart
             st["solver"] = None
-        return {"stepper": st, "wagons": [None if w is None else w.checkpoint() for w in self.wagons]}
+        return {"stepper": st, "wagons": [None if w is None else w.checkpoint() for w in self.wagons],
+                "energy": None if self.energy is None else self.energy.checkpoint()}
 
     def restore(self, c: dict) -> None:
         """Back to a state from ``checkpoint``."""
@@ -571,4 +584,6 @@ class TrainModel(TrainJacobian, TrainCoupling):
             self._batch.pull()
         if self.liquid is not None:
             self.liquid.push(self.y, self.t)
+        if self.energy is not None and c.get("energy") is not None:
+            self.energy.restore(c["energy"])
         self._states = self._tank_states(self.t, self.y)

@@ -137,3 +137,24 @@ def test_bad_implicit_liquid_settings_name_the_setting(data):
 
     with pytest.raises(ScenarioError, match="coupling.liquid"):
         plan(scenario_from_dict({"slosh": {"model": "mechanical"}, **data}))
+
+
+def test_the_summary_reports_the_energy_balance_and_refuses_what_it_cannot_balance():
+    """``output.energy_balance = true``: the summary's residual (implicit liquid, 3 s) is small
+    and not zero; a gradient profile or a CFD wagon is a one-line error naming the setting."""
+    import railslosh
+    from railslosh.build import build
+    from railslosh.errors import ScenarioError
+
+    data = {"run": {"initial_speed": 27.78, "end_time": 3.0, "rtol": 1e-6, "atol": 1e-8},
+            "slosh": {"model": "mechanical"}, "coupling": {"liquid": "implicit"},
+            "output": {"energy_balance": True, "figures": False},
+            "train": {"vehicles": [{"kind": "vehicle", "preset": "db151"}, {"kind": "tank_wagon", "count": 2}]}}
+    s = railslosh.simulate(scenario_from_dict(data)).summary
+    assert 0.0 < s["energy_balance_residual"] < 1e-5
+    assert s["energy_dissipated_J"] > 1e6
+    for bad in ({"track": {"profile": [[0.0, 0.0], [500.0, 10.0]]}},
+                {"train": {"vehicles": [{"kind": "vehicle", "preset": "db151"},
+                                        {"kind": "tank_wagon", "slosh_model": "cfd"}]}}):
+        with pytest.raises(ScenarioError, match="output.energy_balance"):
+            build(scenario_from_dict({**data, **bad, "slosh": {"model": "mechanical", "cells": 1000}}))
