@@ -38,7 +38,7 @@ def _run(dt: float, iterations: int, end: float = 4.0,
 def test_iterated_coupling_of_a_train_converges_where_the_explicit_lags():
     """Against the iterated solution at 0.005 s: the explicit exchange's error halves with the
     step (first order: the lag), and the iterated exchange at 0.02 s is far closer than the
-    explicit at the same step (measured: coupler force 35 N against 396 N, positions 1.9e-5 m
+    explicit at the same step (measured: coupler force 19 N against 358 N, positions 1.1e-5 m
     against 4.4e-3 m)."""
     ref_f, ref_x = _run(0.005, 30)
     err = {}
