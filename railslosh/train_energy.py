@@ -13,7 +13,7 @@ Stored energy, J:
   have 1/2 m V^2 + m_n V d' + 1/2 m_n d'^2 + 1/2 m_n omega_n^2 d^2; the first term is in the
   wagon's M, the last is the mass's weight moved by d along a tilted tank.
 
-Power leaving the mechanical energy, W (``powers``; every term >= 0 but the brakes' regenerative
+Power leaving the mechanical energy, W (every term >= 0 but the brakes' regenerative
 sign, which these models do not have):
 
 - each tank wagon: -q' . (Q(t, q, q') - Q(t, q, 0)) (``WagonModel.forces``: dampers, contact
@@ -51,19 +51,9 @@ def _check(model) -> None:
                              "(allowed: 'none', 'rigid', 'mechanical')")
 
 
-def energies(model) -> dict[str, float]:
-    """Stored energy of ``model`` (a ``train_model.TrainModel``) now, J: "vehicles", "coupling",
-    "liquid" (module docstring)."""
-    return _parts(model)[0]
-
-
-def powers(model) -> dict[str, float]:
-    """Power leaving the mechanical energy now, W: "wagons", "rigid", "coupling", "liquid"."""
-    return _parts(model)[1]
-
-
 def _parts(model) -> tuple[dict[str, float], dict[str, float]]:
-    _check(model)
+    """The stored energy (J: "vehicles", "coupling", "liquid") and the power leaving it (W:
+    "wagons", "rigid", "coupling", "liquid") of ``model`` (a ``train_model.TrainModel``) now."""
     t, y = model.t, model.y
     states = model._packed_states(t, y) if model.iw else np.zeros((0, 9))
     E = {"vehicles": 0.0, "coupling": 0.0, "liquid": 0.0}
@@ -87,7 +77,7 @@ def _parts(model) -> tuple[dict[str, float], dict[str, float]]:
         P["rigid"] -= (model._rigid_forces(t, i, v, x)[0] + weight) * v
     if model.n > 1:
         s, _, ev = model.couplings(y)
-        z = y[model.iz:model.iz + model.ns * (model.n - 1)].reshape(model.ns, model.n - 1)
+        z = y[model.zs].reshape(model.ns, model.n - 1)
         E["coupling"] = float(np.sum(model.law.stored_energy(s, z)))
         P["coupling"] = float(np.sum(ev.power))
     return E, P
@@ -129,6 +119,7 @@ class EnergyBalance:
     part) and ``kinetic0`` (the initial kinetic energy, J, the scale the issue's 1e-4 refers to)."""
 
     def __init__(self, model) -> None:
+        _check(model)
         self.model = model
         E, self._P = _parts(model)
         self.e0 = sum(E.values())

@@ -167,10 +167,7 @@ class TrainJacobian:
                                          np.ascontiguousarray(ev.dF_dsd, float), *z))
         if self.liquid is not None:
             Y = y[self._wsel].reshape(len(self.iw), 2 * N)
-            rows = self.liquid.rows
-            grades = self.angles(Y[rows, L.X] - self.start_offset[np.asarray(self.iw)[rows]])
-            f = np.concatenate(([0.0], self.couplings(y)[2].force, [0.0]))
-            vals.append(self.liquid.jac_values(t, Y, (f[:-1] - f[1:])[self.iw], self._B, self._kargs, grades, y))
+            vals.append(self.liquid.jac_values(Y, self._kargs[4], self._liquid_grades(Y)))
         return np.concatenate(vals)
 
     def _coupling_entries(self) -> tuple:

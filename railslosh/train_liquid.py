@@ -89,7 +89,7 @@ def rhs_all(t, Y, G, B, PF, QG, KT, CC, MI, zw, phw, bw, thb, rows, AM, X, lo, n
 
 
 @njit(cache=True)
-def jac_all(Y, MI, rows, X, lo, nm, M, LAM, ZETA, AX, PXE, ARM, gravity, PZ, HA, grades):
+def jac_all(Y, MI, rows, nm, M, LAM, ZETA, AX, PXE, ARM, gravity, PZ, HA, grades):
     """The liquid columns of the Jacobian of every implicit wagon, flat in the order of
     ``ImplicitLiquids.jac_pattern``: per wagon d q''/d(d, d') (N x 2k), then d d''/d(d, d')
     (k x 2k). Linearised at the wagon's state with g_eff = g (0, 0, cos(grade)) and the fixed
@@ -203,13 +203,11 @@ class ImplicitLiquids:
             cols.append(np.tile(li, k))
         return np.concatenate(rows), np.concatenate(cols)
 
-    def jac_values(self, t: float, Y: np.ndarray, G: np.ndarray, B: np.ndarray, kargs: list, grades: np.ndarray,
-                   y: np.ndarray) -> np.ndarray:
-        """Values on ``jac_pattern``."""
+    def jac_values(self, Y: np.ndarray, MI: np.ndarray, grades: np.ndarray) -> np.ndarray:
+        """Values on ``jac_pattern`` at the wagons' states Y (MI: their stacked (M + A)^-1)."""
         b = self.batch
-        X = np.ascontiguousarray(y[self.start:self.start + self.size])
-        J = jac_all(Y, kargs[4], self.rows, X, self.lo, b.nm, b.M, b.LAM, b.ZETA, b.AX, b.PXE, b.ARM, self.gravity,
-                    self.pz, self.ha, grades)
+        J = jac_all(Y, MI, self.rows, b.nm, b.M, b.LAM, b.ZETA, b.AX, b.PXE, b.ARM, self.gravity, self.pz, self.ha,
+                    grades)
         return np.concatenate((np.ones(self.size // 2), J))
 
     def kinematic(self) -> tuple[np.ndarray, np.ndarray]:

@@ -81,6 +81,7 @@ class TrainModel(TrainJacobian, TrainCoupling):
         self.units = list(units)
         self.iz, self.ns = size, law.n_state
         self.size = size + self.ns * (self.n - 1)
+        self.zs = slice(self.iz, self.size)  # the couplings' states in y
         self.liquid = self._implicit_liquids(run)  # the mechanical analogues inside the ODE, if any
         self._f_cmd = self._rigid_brakes()  # the rigid vehicles' final brake commands, N
         self._f_adh = np.array([self.contact.friction_coefficient * u.mass * run.gravity
@@ -100,7 +101,7 @@ class TrainModel(TrainJacobian, TrainCoupling):
         i_v = self.off[0] + (N + L.X if self.wagons[0] is not None else 1)
         stop = Event(lambda t, y: y[i_v] - run.stop_speed, direction=-1.0, count=1)
         atol = np.full(self.size, run.atol)
-        atol[self.iz:self.iz + self.ns * (self.n - 1)] = 1.0  # coupling states: N
+        atol[self.zs] = 1.0  # coupling states: N
         scheme = run.integrator
         if scheme == "rk4":
             raise ScenarioError("run.integrator", scheme, "a train needs an implicit integrator: 'ros23' or 'radau'")
@@ -128,11 +129,10 @@ class TrainModel(TrainJacobian, TrainCoupling):
             return None
         from .train_liquid import ImplicitLiquids
 
-        rows = [k for k, w in enumerate(w for w in self.wagons if w is not None)
-                if w.exchanging and w.A is not None and tx.batchable([w.slosh], run.scheme)]
+        ws = [w for w in self.wagons if w is not None]
+        rows = [k for k, w in enumerate(ws) if w.exchanging and w.A is not None and tx.batchable([w.slosh], run.scheme)]
         if not rows:
             return None
-        ws = [w for w in self.wagons if w is not None]
         for k in rows:
             ws[k].exchanging = False
         liquid = ImplicitLiquids(rows, [ws[k].slosh for k in rows], [ws[k].A for k in rows],
@@ -232,7 +232,7 @@ class TrainModel(TrainJacobian, TrainCoupling):
                 y[o:o + 2] = (x, speed)
             else:
                 y[o:o + 2 * N] = w.y0(speed)
-        y[self.iz:self.iz + self.ns * (self.n - 1)] = self.law.initial_state(self.n - 1).ravel()
+        y[self.zs] = self.law.initial_state(self.n - 1).ravel()
         if self.liquid is not None:
             y[self.liquid.start:] = self.liquid.state0()
         return y
@@ -251,7 +251,7 @@ class TrainModel(TrainJacobian, TrainCoupling):
             return c[1]
         u, ud = self._u(y)
         s, sd = u[:-1] - u[1:], ud[:-1] - ud[1:]
-        z = y[self.iz:self.iz + self.ns * (self.n - 1)].reshape(self.ns, self.n - 1)
+        z = y[self.zs].reshape(self.ns, self.n - 1)
         out = s, sd, self.law.evaluate(s, sd, z)
         self._last_cpl = (y.copy(), out)
         return out
@@ -285,16 +285,15 @@ class TrainModel(TrainJacobian, TrainCoupling):
             Y = y[self._wsel].reshape(len(self.iw), 2 * N)
             D = _rhs_all(t, Y, G[self.iw], self._B, *self._kargs)
             if self.liquid is not None:  # the wagons with their analogue inside the ODE
-                lq, rows = self.liquid, self.liquid.rows
-                grades = self.angles(Y[rows, L.X] - self.start_offset[np.asarray(self.iw)[rows]])
-                D[rows], out[lq.start:lq.start + lq.size] = lq.rhs(t, Y, G[self.iw], self._B, self._kargs,
-                                                                   grades, y)
+                lq = self.liquid
+                D[lq.rows], out[lq.start:lq.start + lq.size] = lq.rhs(t, Y, G[self.iw], self._B, self._kargs,
+                                                                      self._liquid_grades(Y), y)
             out[self._wsel] = D.ravel()
         for i in self._irigid:
             o = self.off[i]
             out[o] = y[o + 1]
             out[o + 1] = (G[i] + self._rigid_forces(t, i, float(y[o + 1]), float(y[o]))[0]) / self.units[i].inertia
-        out[self.iz:self.iz + self.ns * (self.n - 1)] = ev.rate.ravel()
+        out[self.zs] = ev.rate.ravel()
         return out
 
 
@@ -420,6 +419,11 @@ class TrainModel(TrainJacobian, TrainCoupling):
             self.liquid.loads(self._packed_states(self.t, self.y)[self.liquid.rows])
         if self.energy is not None:
             self.energy.update()
+
+    def _liquid_grades(self, Y: np.ndarray) -> np.ndarray:
+        """The gradient angle (rad) where each implicit wagon is (Y: the wagons' states)."""
+        rows = self.liquid.rows
+        return self.angles(Y[rows, L.X] - self.start_offset[np.asarray(self.iw)[rows]])
 
     def track_energy(self) -> None:
         """Keep the energy balance from now on (``train_energy.EnergyBalance``; ValueError where it

@@ -21,7 +21,7 @@ with c the centroid, J the inertia tensor about the centroid, g_eff = g_tank - a
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, ClassVar
 
 import numpy as np
@@ -131,31 +131,28 @@ def rigid_load_arrays(mass, c, J, g_eff, w, al):
     return force, moment
 
 
+def _state_derivative(fn, state: TankState, name: str, eps: float) -> np.ndarray:
+    """d fn / d state.<name> (k, 3) by central differences of step eps, the other fields held."""
+    x = np.asarray(getattr(state, name), float)
+    S = []
+    for k in range(3):
+        dx = np.zeros(3)
+        dx[k] = eps
+        up, dn = (np.asarray(fn(replace(state, **{name: x + s * dx})), float) for s in (1.0, -1.0))
+        S.append((up - dn) / (2 * eps))
+    return np.column_stack(S)
+
+
 def g_eff_derivative(fn, state: TankState, rel_step: float = 1e-4) -> np.ndarray:
     """d fn / d g_eff (k, 3) by central differences at ``state`` (fn: TankState -> (k,) array;
     step rel_step |g_eff|, omega and alpha held)."""
-    g = np.asarray(state.g_eff, float)
-    eps = rel_step * float(np.linalg.norm(g))
-    S = []
-    for k in range(3):
-        dg = np.zeros(3)
-        dg[k] = eps
-        up, dn = (np.asarray(fn(TankState(g + s * dg, state.omega, state.alpha)), float) for s in (1.0, -1.0))
-        S.append((up - dn) / (2 * eps))
-    return np.column_stack(S)
+    return _state_derivative(fn, state, "g_eff", rel_step * float(np.linalg.norm(np.asarray(state.g_eff, float))))
 
 
 def alpha_derivative(fn, state: TankState, step: float = 1e-3) -> np.ndarray:
     """d fn / d alpha (k, 3) by central differences at ``state`` (fn: TankState -> (k,) array;
     step in rad/s^2, g_eff and omega held)."""
-    a = np.asarray(state.alpha, float)
-    S = []
-    for k in range(3):
-        da = np.zeros(3)
-        da[k] = step
-        up, dn = (np.asarray(fn(TankState(state.g_eff, state.omega, a + s * da)), float) for s in (1.0, -1.0))
-        S.append((up - dn) / (2 * step))
-    return np.column_stack(S)
+    return _state_derivative(fn, state, "alpha", step)
 
 
 def rigid_loads(body: RigidBody, state: TankState) -> Loads:

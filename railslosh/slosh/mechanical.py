@@ -283,21 +283,18 @@ class MechanicalModel(SloshModel):
         follow the tank at once (their force -m_n d_n'' e is a negative added mass m_n along e,
         and its moment about O one of m_n (p_n x e)). Lagged one exchange step between wagons
         joined by couplers, that drives the couplers' modes unstable (docs/train.md)."""
-        def remainder(st: TankState) -> np.ndarray:
-            r = self.remainder(self._loads(st), st)
-            return np.concatenate([r.force, r.moment])
-
-        return g_eff_derivative(remainder, state)
+        return g_eff_derivative(self._remainder_vector, state)
 
     def angular_response(self, state: TankState) -> np.ndarray:
         """dR/dalpha (6, 3) at fixed oscillator states, by central differences of ``_loads``:
         d_n'' holds -alpha . (p_n x e), so the sloshing masses do not follow the tank's pitch and
         roll accelerations at once either (an added inertia -m_n (p_n x e)(p_n x e)^T about O)."""
-        def remainder(st: TankState) -> np.ndarray:
-            r = self.remainder(self._loads(st), st)
-            return np.concatenate([r.force, r.moment])
+        return alpha_derivative(self._remainder_vector, state)
 
-        return alpha_derivative(remainder, state)
+    def _remainder_vector(self, state: TankState) -> np.ndarray:
+        """The remainder's force and moment (6,) at fixed oscillator states under ``state``."""
+        r = self.remainder(self._loads(state), state)
+        return np.concatenate([r.force, r.moment])
 
     def accelerations(self, state: TankState) -> np.ndarray:
         """d_n'' of the oscillators under ``state``, m/s^2."""
